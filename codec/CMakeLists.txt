@@ -1,0 +1,12 @@
+# codec/: mesh type, mesh I/O, preprocessing-free frame coding (Draco keyframes), encoder and
+# decoder. Links format/, Draco and tinygltf; never CGAL (the decoder must build without it).
+add_library(mc_codec
+  mesh.cpp
+  # mesh-io: begin (frame readers and writers)
+  # mesh-io: end
+  # keyframe-codec: begin
+  # keyframe-codec: end
+)
+target_link_libraries(mc_codec PUBLIC mc_base mc_format PRIVATE mc_warnings draco::draco
+  TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+target_include_directories(mc_codec PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,9 @@
+# format/: the .mcs container (chunks, varints, CRC32C). Depends on zstd and the standard
+# library only.
+add_library(mc_format
+  crc32c.cpp
+  # container: begin
+  # container: end
+)
+target_link_libraries(mc_format PUBLIC mc_base PRIVATE mc_warnings zstd::libzstd_shared)
+target_include_directories(mc_format PUBLIC ${PROJECT_SOURCE_DIR})

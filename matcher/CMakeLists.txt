@@ -1,0 +1,14 @@
+# matcher/: the thesis's matching pipeline, one stage per file pair. Takes plain arrays,
+# returns plain data; includes nothing of codec/ or format/. Links Eigen, CGAL, nanoflann.
+add_library(mc_matcher
+  surface.cpp
+  # preprocess (thesis ch. 2): begin
+  # preprocess: end
+  # matcher-I (thesis ch. 3): begin
+  # matcher-I: end
+  # matcher-II (thesis ch. 4): begin
+  # matcher-II: end
+)
+target_link_libraries(mc_matcher PUBLIC mc_base Eigen3::Eigen PRIVATE mc_warnings CGAL::CGAL
+  nanoflann::nanoflann Threads::Threads)
+target_include_directories(mc_matcher PUBLIC ${PROJECT_SOURCE_DIR})

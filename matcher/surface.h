@@ -1,0 +1,67 @@
+// Surface: the matcher's working mesh, built from plain arrays (positions, triangles), in
+// double precision, with the adjacency every stage needs. The matcher includes nothing of
+// codec/ or format/; callers hand it plain arrays and get plain data back.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace mc::match {
+
+using Vec3 = Eigen::Vector3d;
+using Tri = std::array<uint32_t, 3>;
+
+// A point on a surface: triangle index and barycentric weights (w0 = 1 - u - v, w1 = u,
+// w2 = v) of its corners. The thesis's §4.1 suggestion: seeds and maps address surface
+// points, not only vertices.
+struct SurfacePoint {
+  uint32_t triangle = 0;
+  double u = 0.0;
+  double v = 0.0;
+};
+
+struct Surface {
+  std::vector<Vec3> positions;
+  std::vector<Tri> triangles;
+
+  size_t vertex_count() const { return positions.size(); }
+  size_t triangle_count() const { return triangles.size(); }
+
+  Vec3 corner(uint32_t t, int k) const { return positions[triangles[t][size_t(k)]]; }
+  Vec3 point(const SurfacePoint& p) const {
+    return (1.0 - p.u - p.v) * corner(p.triangle, 0) + p.u * corner(p.triangle, 1) +
+           p.v * corner(p.triangle, 2);
+  }
+  // Unnormalised normal: (b - a) x (c - a), length = twice the area.
+  Vec3 triangle_cross(uint32_t t) const {
+    return (corner(t, 1) - corner(t, 0)).cross(corner(t, 2) - corner(t, 0));
+  }
+  double triangle_area(uint32_t t) const { return 0.5 * triangle_cross(t).norm(); }
+  double area() const;
+};
+
+// Builds a Surface from interleaved float xyz and uint32 index triples.
+Surface surface_from_arrays(std::span<const std::array<float, 3>> positions,
+                            std::span<const Tri> triangles);
+
+// Area-weighted vertex normals (unit length; zero for isolated vertices).
+std::vector<Vec3> vertex_normals(const Surface& s);
+
+// Compressed adjacency: the neighbours of item i are items[offsets[i] .. offsets[i+1]).
+struct Adjacency {
+  std::vector<uint32_t> offsets;
+  std::vector<uint32_t> items;
+  std::span<const uint32_t> of(size_t i) const {
+    return {items.data() + offsets[i], items.data() + offsets[i + 1]};
+  }
+};
+
+// Vertex -> neighbouring vertices (sorted, unique). Vertex -> incident triangles.
+Adjacency vertex_neighbours(const Surface& s);
+Adjacency vertex_triangles(const Surface& s);
+
+}  // namespace mc::match

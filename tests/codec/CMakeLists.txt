@@ -1,0 +1,2 @@
+# Tests of codec/ (see ../CMakeLists.txt for mc_add_test).
+mc_add_test(NAME mesh_test SOURCES mesh_test.cpp LIBS mc_codec)

@@ -1,0 +1,2 @@
+# Tests of format/ (see ../CMakeLists.txt for mc_add_test).
+mc_add_test(NAME crc32c_test SOURCES crc32c_test.cpp LIBS mc_format)

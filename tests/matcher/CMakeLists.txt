@@ -1,0 +1,2 @@
+# Tests of matcher/ (see ../CMakeLists.txt for mc_add_test).
+mc_add_test(NAME surface_test SOURCES surface_test.cpp LIBS mc_matcher)

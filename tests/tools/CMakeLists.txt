@@ -1,0 +1,1 @@
+# Tests of tools/ (see ../CMakeLists.txt for mc_add_test).
