@@ -2,6 +2,7 @@
 # library only.
 add_library(mc_format
   crc32c.cpp
+  file_io.cpp
   # container: begin
   # container: end
 )
