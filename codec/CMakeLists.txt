@@ -5,6 +5,7 @@ add_library(mc_codec
   # mesh-io: begin (frame readers and writers)
   # mesh-io: end
   # keyframe-codec: begin
+  keyframe_codec.cpp
   # keyframe-codec: end
 )
 target_link_libraries(mc_codec PUBLIC mc_base mc_format PRIVATE mc_warnings draco::draco

@@ -1,2 +1,3 @@
 # Tests of codec/ (see ../CMakeLists.txt for mc_add_test).
 mc_add_test(NAME mesh_test SOURCES mesh_test.cpp LIBS mc_codec)
+mc_add_test(NAME keyframe_codec_test SOURCES keyframe_codec_test.cpp LIBS mc_codec)

@@ -1,0 +1,73 @@
+// Shared helpers for the codec tests: tiny synthetic meshes and a vertex-set comparison that
+// does not depend on vertex order (Draco reorders vertices).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "codec/mesh.h"
+
+namespace mc::test {
+
+// Closed UV sphere (genus 0) of `rings` x `segments`, centre c, radius r.
+inline Mesh uv_sphere(float r, int rings, int segments, Vec3f c = {0, 0, 0}) {
+  Mesh m;
+  m.positions.push_back({c[0], c[1], c[2] + r});
+  for (int i = 1; i < rings; ++i) {
+    const double th = M_PI * i / rings;
+    for (int j = 0; j < segments; ++j) {
+      const double ph = 2 * M_PI * j / segments;
+      m.positions.push_back({c[0] + float(r * std::sin(th) * std::cos(ph)),
+                             c[1] + float(r * std::sin(th) * std::sin(ph)),
+                             c[2] + float(r * std::cos(th))});
+    }
+  }
+  m.positions.push_back({c[0], c[1], c[2] - r});
+  const uint32_t south = uint32_t(m.positions.size() - 1);
+  auto ring = [&](int i, int j) { return uint32_t(1 + (i - 1) * segments + (j % segments)); };
+  for (int j = 0; j < segments; ++j) m.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      m.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      m.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  for (int j = 0; j < segments; ++j)
+    m.triangles.push_back({south, ring(rings - 1, j + 1), ring(rings - 1, j)});
+  return m;
+}
+
+// A short "animation": a sphere whose radius and centre change, with a different tessellation
+// every frame, so connectivity differs between frames.
+inline std::vector<Mesh> wobbling_spheres(int frames) {
+  std::vector<Mesh> seq;
+  for (int f = 0; f < frames; ++f)
+    seq.push_back(uv_sphere(1.0f + 0.05f * float(f), 10 + f % 3, 16 + 2 * (f % 2),
+                            {0.1f * float(f), 0.0f, -0.05f * float(f)}));
+  return seq;
+}
+
+// Largest distance from a vertex of `a` to the nearest vertex of `b`, per axis (L-infinity).
+inline double max_vertex_offset(const Mesh& a, const Mesh& b) {
+  double worst = 0.0;
+  for (const Vec3f& p : a.positions) {
+    double best = INFINITY;
+    for (const Vec3f& q : b.positions) {
+      double d = 0.0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, double(std::fabs(p[k] - q[k])));
+      best = std::min(best, d);
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+// Draco's quantization step for `mesh` at `bits`: the largest box side over 2^bits - 1.
+inline double draco_step(const Mesh& mesh, int bits) {
+  const Box3f box = bounding_box(mesh);
+  double range = 0.0;
+  for (int k = 0; k < 3; ++k) range = std::max(range, double(box.max[k]) - double(box.min[k]));
+  return range / double((1u << bits) - 1u);
+}
+
+}  // namespace mc::test
