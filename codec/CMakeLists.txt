@@ -11,3 +11,4 @@ add_library(mc_codec
 target_link_libraries(mc_codec PUBLIC mc_base mc_format PRIVATE mc_warnings draco::draco
   TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_include_directories(mc_codec PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mc_codec PRIVATE MC_VERSION="${PROJECT_VERSION}")

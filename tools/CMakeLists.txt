@@ -1,1 +1,24 @@
 # tools/: command-line front ends. They turn flags into library calls and exit codes.
+add_library(mc_tool_common STATIC tool_common.cpp)
+target_link_libraries(mc_tool_common PUBLIC mc_base CLI11::CLI11 PRIVATE mc_warnings)
+target_include_directories(mc_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
+
+# codec tools: begin
+if(EXISTS ${PROJECT_SOURCE_DIR}/format/container.h)
+# (enabled once format/container.h lands)
+add_executable(mcenc mcenc.cpp)
+target_link_libraries(mcenc PRIVATE mc_codec mc_matcher mc_tool_common mc_warnings
+  nlohmann_json::nlohmann_json)
+add_executable(mcdec mcdec.cpp)
+target_link_libraries(mcdec PRIVATE mc_codec mc_tool_common mc_warnings)
+add_executable(mcinfo mcinfo.cpp)
+target_link_libraries(mcinfo PRIVATE mc_codec mc_tool_common mc_warnings
+  nlohmann_json::nlohmann_json)
+endif()
+# codec tools: end
+
+# mcmatch: begin
+# mcmatch: end
+
+# mccorpus: begin
+# mccorpus: end

@@ -1,0 +1,141 @@
+// mcdec: decodes a .mcs stream into one mesh file per frame (README.md, "mcdec").
+//
+// Frames are written into a temporary folder inside OUTDIR and moved into place only when
+// every requested frame decoded, so a failed run leaves no partial output.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "codec/decoder.h"
+#include "codec/mesh_io.h"
+#include "tools/tool_common.h"
+
+namespace mc::tools {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kTool = "mcdec";
+
+struct Options {
+  std::string input;
+  std::string output_dir;
+  std::string format = "obj";
+  std::string frames;  // "A:B", inclusive; either side may be empty
+  bool draco = false;
+  bool quiet = false;
+};
+
+struct FrameRange {
+  uint32_t first = 0, last = 0;
+};
+
+StatusOr<FrameRange> parse_range(const std::string& text, uint32_t frame_count) {
+  if (frame_count == 0) return invalid_argument("the stream has no frames");
+  FrameRange r{0, frame_count - 1};
+  if (text.empty()) return r;
+  const size_t colon = text.find(':');
+  auto parse = [&](const std::string& s, uint32_t* out) -> Status {
+    if (s.empty()) return Status();
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
+    if (*end != '\0' || s[0] == '-') return invalid_argument("--frames: bad number '" + s + "'");
+    if (v >= frame_count)
+      return invalid_argument("--frames: frame " + s + " is past the last frame (" +
+                              std::to_string(frame_count - 1) + ")");
+    *out = uint32_t(v);
+    return Status();
+  };
+  if (colon == std::string::npos) {
+    MC_RETURN_IF_ERROR(parse(text, &r.first));
+    r.last = r.first;
+  } else {
+    MC_RETURN_IF_ERROR(parse(text.substr(0, colon), &r.first));
+    MC_RETURN_IF_ERROR(parse(text.substr(colon + 1), &r.last));
+  }
+  if (r.first > r.last) return invalid_argument("--frames: empty range '" + text + "'");
+  return r;
+}
+
+std::string frame_name(uint32_t index, uint32_t frame_count, const std::string& ext) {
+  const int digits = std::max(4, int(std::to_string(frame_count - 1).size()));
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "frame_%0*u.%s", digits, index, ext.c_str());
+  return buffer;
+}
+
+Status write_frame(Decoder& decoder, uint32_t index, const Options& o, const fs::path& path) {
+  MC_ASSIGN_OR_RETURN(Mesh mesh, decoder.decode_frame(index));
+  if (o.draco && decoder.frames()[index].type == fmt::FrameType::kKeyframe && !mesh.empty()) {
+    MC_ASSIGN_OR_RETURN(std::vector<uint8_t> payload, decoder.frame_payload(index));
+    return write_glb_draco(path.string(), payload, uint32_t(mesh.vertex_count()),
+                           uint32_t(mesh.triangle_count()), bounding_box(mesh));
+  }
+  if (o.format == "obj") return write_obj(path.string(), mesh);
+  if (o.format == "ply") return write_ply(path.string(), mesh);
+  return write_glb(path.string(), mesh);
+}
+
+// Moves every file of `staging` into `dir`, then removes `staging`.
+Status publish(const fs::path& staging, const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(staging, ec)) {
+    fs::rename(entry.path(), dir / entry.path().filename(), ec);
+    if (ec) return io_error((dir / entry.path().filename()).string() + ": " + ec.message());
+  }
+  fs::remove_all(staging, ec);
+  return Status();
+}
+
+Status run(const Options& o) {
+  if (o.format != "obj" && o.format != "ply" && o.format != "glb")
+    return invalid_argument("--format must be obj, ply or glb, got '" + o.format + "'");
+  if (o.draco && o.format != "glb") return invalid_argument("--draco needs --format glb");
+  MC_ASSIGN_OR_RETURN(Decoder decoder, Decoder::open_file(o.input));
+  MC_ASSIGN_OR_RETURN(FrameRange range, parse_range(o.frames, decoder.frame_count()));
+
+  std::error_code ec;
+  fs::create_directories(o.output_dir, ec);
+  if (ec) return io_error(o.output_dir + ": cannot create: " + ec.message());
+  const fs::path staging = fs::path(o.output_dir) / (".mcdec-" + std::to_string(::getpid()));
+  fs::create_directories(staging, ec);
+  if (ec) return io_error(staging.string() + ": cannot create: " + ec.message());
+
+  Progress progress(kTool, range.last - range.first + 1);
+  for (uint32_t i = range.first; i <= range.last; ++i) {
+    const fs::path path = staging / frame_name(i, decoder.frame_count(), o.format);
+    Status s = write_frame(decoder, i, o, path);
+    if (!s.ok()) {
+      fs::remove_all(staging, ec);
+      return s.with_context(o.input);
+    }
+    progress.update(i - range.first + 1);
+  }
+  MC_RETURN_IF_ERROR(publish(staging, o.output_dir));
+  if (!o.quiet)
+    std::printf("%s: wrote frames %u..%u to %s\n", kTool, range.first, range.last,
+                o.output_dir.c_str());
+  return Status();
+}
+
+}  // namespace
+}  // namespace mc::tools
+
+int main(int argc, char** argv) {
+  using namespace mc::tools;
+  Options o;
+  CLI::App app{"mcdec: decode a .mcs stream into one mesh file per frame"};
+  app.add_option("input", o.input, "input .mcs file")->required();
+  app.add_option("-o,--output", o.output_dir, "output folder")->required();
+  app.add_option("--format", o.format, "obj, ply (binary) or glb")->capture_default_str();
+  app.add_option("--frames", o.frames, "frames A:B (inclusive; A: or :B open), or one frame A");
+  app.add_flag("--draco", o.draco,
+               "with --format glb: keyframes as glTF KHR_draco_mesh_compression, payload copied");
+  app.add_flag("-q,--quiet", o.quiet, "no summary line");
+  const int parsed = parse_command_line(app, argc, argv);
+  if (parsed >= 0) return parsed;
+  const mc::Status status = run(o);
+  return status.ok() ? 0 : report_failure(kTool, status);
+}

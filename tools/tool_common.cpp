@@ -1,0 +1,53 @@
+#include "tools/tool_common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace mc::tools {
+
+int report_failure(const char* tool, const Status& status) {
+  std::fprintf(stderr, "%s: error: %s\n", tool, status.to_string().c_str());
+  return tool_exit_code(status.code());
+}
+
+int parse_command_line(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the usage error
+    return code == 0 ? 0 : 1;
+  }
+  return -1;
+}
+
+std::string human_bytes(uint64_t bytes) {
+  char buffer[32];
+  if (bytes < 10000) {
+    std::snprintf(buffer, sizeof buffer, "%llu B", static_cast<unsigned long long>(bytes));
+  } else if (bytes < 10000000) {
+    std::snprintf(buffer, sizeof buffer, "%.1f KB", double(bytes) / 1e3);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%.1f MB", double(bytes) / 1e6);
+  }
+  return buffer;
+}
+
+Progress::Progress(const char* label, uint64_t total)
+    : label_(label), total_(total), enabled_(::isatty(2) == 1 && total > 1) {}
+
+Progress::~Progress() {
+  if (enabled_) std::fprintf(stderr, "\r\033[K");
+}
+
+void Progress::update(uint64_t done) {
+  if (!enabled_) return;
+  constexpr int kWidth = 40;
+  const int filled = total_ ? int(kWidth * done / total_) : kWidth;
+  std::fprintf(stderr, "\r%s [%.*s%*s] %llu/%llu", label_, filled,
+               "########################################", kWidth - filled, "",
+               static_cast<unsigned long long>(done), static_cast<unsigned long long>(total_));
+  std::fflush(stderr);
+}
+
+}  // namespace mc::tools
