@@ -1,2 +1,3 @@
 # Tests of matcher/ (see ../CMakeLists.txt for mc_add_test).
 mc_add_test(NAME surface_test SOURCES surface_test.cpp LIBS mc_matcher)
+mc_add_test(NAME parameterize_test SOURCES parameterize_test.cpp LIBS mc_matcher)
