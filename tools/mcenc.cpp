@@ -86,8 +86,8 @@ Status run(const Options& o) {
     eo.frame_rate_num = uint32_t(o.fps * 1000.0 + 0.5);
     eo.frame_rate_den = 1000;
   }
-  MC_ASSIGN_OR_RETURN(auto sink, fmt::AtomicFileSink::create(o.output));
-  MC_ASSIGN_OR_RETURN(Encoder encoder, Encoder::create(sink.get(), eo));
+  MC_ASSIGN_OR_RETURN(fmt::AtomicFileSink sink, fmt::AtomicFileSink::create(o.output));
+  MC_ASSIGN_OR_RETURN(Encoder encoder, Encoder::create(&sink, eo));
 
   nlohmann::json frames = nlohmann::json::array(), defects_total = nlohmann::json::object();
   uint64_t vertices = 0, triangles = 0, draco_bytes = 0, raw_bytes = 0;
@@ -121,8 +121,8 @@ Status run(const Options& o) {
     progress.update(i + 1);
   }
   MC_RETURN_IF_ERROR(encoder.finish());
-  const uint64_t bytes = sink->size();
-  MC_RETURN_IF_ERROR(sink->commit());
+  const uint64_t bytes = sink.size();
+  MC_RETURN_IF_ERROR(sink.commit());
 
   const double safe_bytes = double(bytes ? bytes : 1);
   nlohmann::json totals = {
