@@ -3,6 +3,8 @@
 add_library(mc_matcher
   surface.cpp
   # preprocess (thesis ch. 2): begin
+  manifold.cpp
+  preprocess.cpp
   # preprocess: end
   # matcher-I (thesis ch. 3): begin
   # matcher-I: end

@@ -42,3 +42,82 @@ inline Surface uv_sphere(double r, int rings, int segments) {
 }
 
 }  // namespace mc::match::test
+
+// Shared-by-preprocess helpers (manifold and patch tests): append-only below.
+namespace mc::match::test {
+
+// Open cone: apex 0 over a ring of `segments` vertices (a disk, one boundary loop, chi = 1).
+inline Surface open_cone(int segments = 8, double height = 1.0) {
+  Surface s;
+  s.positions.push_back({0, 0, height});
+  for (int j = 0; j < segments; ++j) {
+    const double ph = 2 * M_PI * j / segments;
+    s.positions.push_back({std::cos(ph), std::sin(ph), 0});
+  }
+  for (int j = 0; j < segments; ++j)
+    s.triangles.push_back({0, uint32_t(1 + j), uint32_t(1 + (j + 1) % segments)});
+  return s;
+}
+
+// Three triangles on the edge (0, 1): one nonmanifold edge.
+inline Surface non_manifold_edge() {
+  Surface s;
+  s.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -1, 0}, {0.5, 0, 1}};
+  s.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+  return s;
+}
+
+// Bow-tie: two triangles meeting only at vertex 0 (a nonmanifold vertex, one component).
+inline Surface non_manifold_vertex() {
+  Surface s;
+  s.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+  s.triangles = {{0, 1, 2}, {0, 3, 4}};
+  return s;
+}
+
+// Torus with rings x segments quads split into triangles (closed, genus 1, chi = 0).
+inline Surface torus(double big_r = 2.0, double small_r = 0.7, int rings = 12,
+                     int segments = 8) {
+  Surface s;
+  for (int i = 0; i < rings; ++i) {
+    const double u = 2 * M_PI * i / rings;
+    for (int j = 0; j < segments; ++j) {
+      const double v = 2 * M_PI * j / segments;
+      const double rr = big_r + small_r * std::cos(v);
+      s.positions.push_back({rr * std::cos(u), rr * std::sin(u), small_r * std::sin(v)});
+    }
+  }
+  auto id = [&](int i, int j) { return uint32_t((i % rings) * segments + (j % segments)); };
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
+// Two disjoint tetrahedra, the second shifted by (5, 0, 0).
+inline Surface two_components() {
+  Surface a = tetrahedron();
+  const uint32_t n = uint32_t(a.positions.size());
+  const Surface b = tetrahedron();
+  for (const Vec3& p : b.positions) a.positions.push_back(p + Vec3(5, 0, 0));
+  for (const Tri& t : b.triangles) a.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  return a;
+}
+
+// Regular grid of n x n quads on [0, n]^2 (a disk), each split along its diagonal.
+inline Surface grid(int n) {
+  Surface s;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) s.positions.push_back({double(j), double(i), 0.0});
+  auto id = [&](int i, int j) { return uint32_t(i * (n + 1) + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      s.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+  return s;
+}
+
+}  // namespace mc::match::test
