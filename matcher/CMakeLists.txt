@@ -10,6 +10,7 @@ add_library(mc_matcher
   # matcher-I: end
   # matcher-II (thesis ch. 4): begin
   parameterize.cpp
+  laplacian_align.cpp
   # matcher-II: end
 )
 target_link_libraries(mc_matcher PUBLIC mc_base Eigen3::Eigen PRIVATE mc_warnings CGAL::CGAL
