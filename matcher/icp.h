@@ -1,0 +1,104 @@
+// Rigid alignment of a source patch to a target patch: thesis §4.1, Algorithm 3 with the
+// point-to-surface error of eq. 4.2 (Chen & Medioni 1992 [CM92] point-to-plane ICP; the
+// thesis used Kjer & Wilm 2010 [KW10]), accelerated by a k-d tree (Zhang 1994 [Zha94]; here
+// nanoflann over the target vertices).
+//
+// Each iteration pairs every source vertex with its closest point on the target TRIANGLES
+// (exact point-triangle distance, Ericson 2005, over the triangles around the nearest target
+// vertices), rejects pairs (Rusinkiewicz & Levoy 2001, "Efficient variants of the ICP
+// algorithm"): farther than `outlier_factor` x the median pair distance, normals more than
+// `max_normal_angle_deg` apart, or closest point on the target's open boundary (Turk & Levoy
+// 1994), then solves the linearised eq. 4.2 (small-angle rotation) for the six degrees of
+// freedom. The optional soft constraint (thesis ch. 7, "ICP modification") adds weighted
+// point-to-point terms pulling given source points toward given target points.
+//
+// Initial alignment from the seed pair (§4.1 with the issue's refinement): translation maps
+// the source seed point onto the target seed point; rotation maps the source local frame
+// (seed normal plus principal axes of the area-weighted covariance of the patch within a
+// common geodesic radius) onto the target's. The frame's in-plane axes are defined up to
+// sign (and up to a swap when the two in-plane variances are close), so every candidate is
+// refined and the one with the lowest RMS wins: large rotations between frames converge.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <span>
+#include <vector>
+
+#include "base/status.h"
+#include "matcher/patch_extract.h"
+#include "matcher/surface.h"
+
+namespace mc::match {
+
+// p' = rotation * p + translation.
+struct RigidTransform {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+
+  Vec3 apply(const Vec3& p) const { return rotation * p + translation; }
+  RigidTransform inverse() const {
+    return {rotation.transpose(), -(rotation.transpose() * translation)};
+  }
+  // (this * other)(p) = this(other(p)).
+  RigidTransform operator*(const RigidTransform& other) const {
+    return {rotation * other.rotation, rotation * other.translation + translation};
+  }
+};
+
+// Rotation angle (radians) of a.rotation^T b.rotation: how far apart two rotations are.
+double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+
+struct IcpOptions {
+  int max_iterations = 60;
+  // Converged when an iteration moves every source point by less than
+  // `convergence` x the source patch's bounding-box diagonal.
+  double convergence = 1e-7;
+  double outlier_factor = 3.0;        // reject pairs beyond factor x median distance ...
+  double min_outlier_distance = 0.0;  // ... but never below this distance
+  double max_normal_angle_deg = 75.0;
+  bool reject_target_boundary = true;
+  int nearest_vertices = 8;           // target vertices whose triangles are searched
+  double min_inlier_fraction = 0.2;   // fewer inliers: the result is not converged
+};
+
+// Soft constraint (ch. 7): adds weight * sum |R s_i + t - q_i|^2 to eq. 4.2.
+struct IcpConstraint {
+  std::vector<Vec3> source_points;
+  std::vector<Vec3> target_points;
+  double weight = 0.0;
+};
+
+struct IcpResult {
+  RigidTransform transform;  // source -> target
+  double rms = 0.0;          // point-to-plane RMS over the inliers of the last pairing
+  double rms_point = 0.0;    // point-to-surface (closest point) RMS over the same inliers
+  int iterations = 0;
+  bool converged = false;
+  size_t inliers = 0;
+  double inlier_fraction = 0.0;
+};
+
+// ICP from a given initial transform (e.g. identity, the codec's small-motion fast path).
+// Fails for empty patches, mismatched constraint arrays or a non-finite result.
+StatusOr<IcpResult> icp_align(const Surface& source, const Surface& target,
+                              const RigidTransform& initial, const IcpOptions& options = {},
+                              const IcpConstraint* constraint = nullptr);
+
+// Local frame at a patch's seed: columns (e1, e2, n), right-handed, n along the area-weighted
+// normal near the seed; e1, e2 the in-plane principal axes of the covariance of the patch's
+// triangles within geodesic `radius` of the seed (the whole patch when radius <= 0).
+// `ambiguous` is set when the two in-plane variances are within 25% of each other.
+Eigen::Matrix3d seed_frame(const Patch& patch, double radius, bool* ambiguous = nullptr);
+
+// The candidate initial transforms of a seed pair (2 or 4, see the file comment).
+std::vector<RigidTransform> seed_alignments(const Patch& source, const Patch& target);
+
+// ICP of a patch pair from its seeds: tries every seed_alignments() candidate and returns the
+// lowest-RMS converged result (or the lowest-RMS one when none converged).
+StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
+                                   const IcpOptions& options = {},
+                                   const IcpConstraint* constraint = nullptr);
+
+}  // namespace mc::match
