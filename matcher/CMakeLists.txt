@@ -11,6 +11,7 @@ add_library(mc_matcher
   # matcher-II (thesis ch. 4): begin
   parameterize.cpp
   laplacian_align.cpp
+  patch_map.cpp
   # matcher-II: end
 )
 target_link_libraries(mc_matcher PUBLIC mc_base Eigen3::Eigen PRIVATE mc_warnings CGAL::CGAL
