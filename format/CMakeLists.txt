@@ -4,6 +4,11 @@ add_library(mc_format
   crc32c.cpp
   file_io.cpp
   # container: begin
+  bytes.cpp
+  byte_io.cpp
+  compression.cpp
+  container_writer.cpp
+  container_reader.cpp
   # container: end
 )
 target_link_libraries(mc_format PUBLIC mc_base PRIVATE mc_warnings zstd::libzstd_shared)

@@ -1,0 +1,144 @@
+// The .mcs container, format 1.0 (spec/FORMAT.md): a file header, a sequence header chunk,
+// one chunk per frame holding the codec's opaque payload, an optional UTF-8 JSON metadata
+// chunk, a frame index chunk, and a fixed-size footer pointing at the index, so any keyframe
+// is found without scanning. Every chunk carries a CRC32C.
+//
+// ContainerWriter writes a stream front to back into a ByteSink and patches the header when
+// it finishes. ContainerReader opens a stream from a ByteSource, checks every count and offset
+// against the bytes present and the caller's Limits before allocating, and reads frames on
+// demand. Neither throws; bad input gives kCorruptStream, kUnsupportedVersion or
+// kLimitExceeded with the offset and chunk at fault.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "base/status.h"
+#include "format/byte_io.h"      // ByteSink, ByteSource and their implementations
+#include "format/compression.h"  // zstd_compress, zstd_decompress
+
+namespace mc::fmt {
+
+// Version of the byte format (not of the library): a newer minor only adds chunks a decoder
+// may skip or trailing fields it may ignore; a newer major is rejected.
+inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 0;
+
+enum class FrameType : uint8_t {
+  kKeyframe = 0,   // payload is one Draco-encoded mesh
+  kPredicted = 1,  // reserved in 1.0: writers refuse it, readers reject it (kUnsupportedVersion)
+};
+
+// Longest sequence header strings (format rules, not caller limits).
+inline constexpr size_t kMaxEncoderBytes = 255;
+inline constexpr size_t kMaxSettingsBytes = 65535;
+
+struct SequenceHeader {
+  uint32_t frame_count = 0;                         // final value; patched at finish()
+  uint32_t frame_rate_num = 0, frame_rate_den = 1;  // 0/1 = unknown; den is never 0
+  std::array<float, 3> bbox_min{}, bbox_max{};      // union of all frames; patched at finish()
+  uint8_t quantization_bits = 11;                   // --qp, 0..30 (0 = not quantized)
+  uint8_t compression_level = 7;                    // --cl, 0..10
+  uint32_t gop = 0;      // longest keyframe interval the encoder allowed (0 = all keyframes)
+  std::string encoder;   // e.g. "meshcache 0.1.0", UTF-8, at most kMaxEncoderBytes
+  std::string settings;  // encoder settings as compact JSON, UTF-8, at most kMaxSettingsBytes
+
+  bool operator==(const SequenceHeader&) const = default;
+};
+
+// One entry of the frame index.
+struct FrameInfo {
+  uint32_t index = 0;
+  FrameType type = FrameType::kKeyframe;
+  uint32_t reference = 0;  // the keyframe this frame depends on (itself for a keyframe)
+  uint32_t vertex_count = 0, triangle_count = 0;
+  uint64_t offset = 0, size = 0;  // of the whole frame chunk in the stream
+
+  bool operator==(const FrameInfo&) const = default;
+};
+
+// Bounds a reader enforces (kLimitExceeded beyond them) and a writer refuses to exceed.
+struct Limits {
+  uint64_t max_frames = uint64_t(1) << 20;
+  uint64_t max_frame_bytes = uint64_t(1) << 30;     // size of one frame chunk
+  uint64_t max_metadata_bytes = uint64_t(16) << 20;  // metadata JSON text
+  uint64_t max_elements = uint64_t(1) << 28;         // vertices or triangles of one frame
+};
+
+class ContainerWriter {
+ public:
+  // `sink` must outlive the writer; the writer does not commit it (an AtomicFileSink is
+  // committed by the caller after finish()).
+  explicit ContainerWriter(ByteSink* sink, const Limits& limits = {});
+
+  // Writes the file header and the sequence header (frame_count and bbox are placeholders
+  // until finish()). Fails with kInvalidArgument on out-of-range fields or bad UTF-8.
+  Status begin(const SequenceHeader& header);
+  // Appends frame number frames().size(). In format 1.0 `type` must be kKeyframe and
+  // `reference` the frame's own number.
+  Status add_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
+                   uint32_t triangle_count, std::span<const uint8_t> payload);
+  // Optional UTF-8 JSON text, written at finish(); a second call replaces the first.
+  Status set_metadata(std::string json);
+  // Writes metadata, the frame index and the footer, and patches frame_count and the bounding
+  // box into the sequence header.
+  Status finish(const std::array<float, 3>& bbox_min, const std::array<float, 3>& bbox_max);
+
+  const std::vector<FrameInfo>& frames() const { return frames_; }
+
+ private:
+  enum class State { kNew, kOpen, kFinished, kFailed };
+
+  Status check_state(State wanted, const char* call) const;
+  Status write_or_fail(std::span<const uint8_t> bytes);
+  Status write_chunk(uint8_t type, std::span<const uint8_t> body);
+
+  ByteSink* sink_;
+  Limits limits_;
+  State state_ = State::kNew;
+  SequenceHeader header_;
+  uint64_t sequence_header_offset_ = 0;
+  uint64_t sequence_header_size_ = 0;
+  std::vector<FrameInfo> frames_;
+  std::optional<std::string> metadata_;
+};
+
+class ContainerReader {
+ public:
+  // Reads and checks the file header, footer, sequence header, frame index and every chunk
+  // between frames (metadata, skippable chunks). Frame payloads are read by read_frame().
+  static StatusOr<ContainerReader> open(std::unique_ptr<ByteSource> source,
+                                        const Limits& limits = {});
+
+  uint16_t format_minor() const { return format_minor_; }
+  const SequenceHeader& header() const { return header_; }
+  const std::vector<FrameInfo>& frames() const { return frames_; }
+  const std::optional<std::string>& metadata() const { return metadata_; }
+
+  // The payload of frame `index`, after checking its chunk's CRC and that the chunk matches
+  // its index entry. kInvalidArgument when `index` is out of range.
+  StatusOr<std::vector<uint8_t>> read_frame(uint32_t index);
+
+  // The last keyframe at or before `index`, where decoding must start to reach `index`.
+  // Indices past the end are clamped to the last frame; an empty sequence gives 0.
+  uint32_t keyframe_at_or_before(uint32_t index) const;
+
+ private:
+  class Opener;  // the steps of open(), in container_reader.cpp
+
+  ContainerReader() = default;
+
+  std::unique_ptr<ByteSource> source_;
+  Limits limits_;
+  uint16_t format_minor_ = 0;
+  SequenceHeader header_;
+  std::vector<FrameInfo> frames_;
+  std::vector<uint32_t> keyframe_before_;  // keyframe_at_or_before() of each frame
+  std::optional<std::string> metadata_;
+};
+
+}  // namespace mc::fmt

@@ -1,0 +1,212 @@
+// ContainerWriter: writes a .mcs 1.0 stream front to back (spec/FORMAT.md). The sequence
+// header is written at begin() with placeholder frame count and bounding box and rewritten in
+// place, with its CRC, at finish(); its size cannot change because the patched fields are
+// fixed-width.
+#include <cmath>
+
+#include "format/bytes.h"
+#include "format/container.h"
+#include "format/container_shared.h"
+#include "format/crc32c.h"
+
+namespace mc::fmt {
+namespace {
+
+using namespace layout;
+
+std::vector<uint8_t> encode_chunk(uint8_t type, std::span<const uint8_t> body) {
+  ByteWriter w;
+  w.put_u8(type);
+  w.put_varint(body.size());
+  w.put_bytes(body);
+  w.put_u32(crc32c(w.bytes().data(), w.size()));
+  return w.take();
+}
+
+std::vector<uint8_t> encode_file_header() {
+  ByteWriter w;
+  w.put_bytes(kFileMagic);
+  w.put_u16(kFormatMajor);
+  w.put_u16(kFormatMinor);
+  w.put_u32(0);  // flags: all reserved
+  w.put_u32(crc32c(w.bytes().data(), w.size()));
+  return w.take();
+}
+
+std::vector<uint8_t> encode_footer(uint64_t index_offset) {
+  ByteWriter w;
+  w.put_u64(index_offset);
+  w.put_bytes(kFooterMagic);
+  w.put_u32(crc32c(w.bytes().data(), w.size()));
+  return w.take();
+}
+
+std::vector<uint8_t> encode_sequence_header(const SequenceHeader& h) {
+  ByteWriter w;
+  w.put_u32(h.frame_count);
+  w.put_u32(h.frame_rate_num);
+  w.put_u32(h.frame_rate_den);
+  for (float v : h.bbox_min) w.put_f32(v);
+  for (float v : h.bbox_max) w.put_f32(v);
+  w.put_u8(h.quantization_bits);
+  w.put_u8(h.compression_level);
+  w.put_u32(h.gop);
+  w.put_varint(h.encoder.size());
+  w.put_bytes(h.encoder);
+  w.put_varint(h.settings.size());
+  w.put_bytes(h.settings);
+  return encode_chunk(kChunkSequenceHeader, w.bytes());
+}
+
+// Frame index body; `first_offset` is where the first frame chunk may start.
+std::vector<uint8_t> encode_index(const std::vector<FrameInfo>& frames, uint64_t first_offset) {
+  ByteWriter w;
+  w.put_varint(frames.size());
+  uint64_t cursor = first_offset;
+  for (const FrameInfo& f : frames) {
+    w.put_u8(uint8_t(f.type));
+    w.put_varint(f.index - f.reference);
+    w.put_varint(f.vertex_count);
+    w.put_varint(f.triangle_count);
+    w.put_varint(f.offset - cursor);
+    w.put_varint(f.size);
+    cursor = f.offset + f.size;
+  }
+  return encode_chunk(kChunkFrameIndex, w.bytes());
+}
+
+Status check_sequence_header(const SequenceHeader& h) {
+  if (h.frame_rate_den == 0) return invalid_argument("frame_rate_den must not be 0");
+  if (h.quantization_bits > kMaxQuantizationBits)
+    return invalid_argument("quantization_bits " + std::to_string(h.quantization_bits) +
+                            " above " + std::to_string(kMaxQuantizationBits));
+  if (h.compression_level > kMaxCompressionLevel)
+    return invalid_argument("compression_level " + std::to_string(h.compression_level) +
+                            " above " + std::to_string(kMaxCompressionLevel));
+  if (h.encoder.size() > kMaxEncoderBytes || !is_valid_utf8(h.encoder))
+    return invalid_argument("encoder must be UTF-8 of at most 255 bytes");
+  if (h.settings.size() > kMaxSettingsBytes || !is_valid_utf8(h.settings))
+    return invalid_argument("settings must be UTF-8 of at most 65535 bytes");
+  return Status();
+}
+
+Status check_bbox(const std::array<float, 3>& lo, const std::array<float, 3>& hi,
+                  bool has_frames) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(lo[i]) || !std::isfinite(hi[i]))
+      return invalid_argument("bounding box is not finite");
+    if (has_frames && lo[i] > hi[i]) return invalid_argument("bounding box min above max");
+  }
+  return Status();
+}
+
+}  // namespace
+
+ContainerWriter::ContainerWriter(ByteSink* sink, const Limits& limits)
+    : sink_(sink), limits_(limits) {}
+
+Status ContainerWriter::check_state(State wanted, const char* call) const {
+  if (state_ == wanted) return Status();
+  if (state_ == State::kFailed)
+    return internal_error(std::string(call) + ": the writer failed earlier");
+  return internal_error(std::string(call) + ": called out of order");
+}
+
+Status ContainerWriter::write_or_fail(std::span<const uint8_t> bytes) {
+  Status s = sink_->write(bytes.data(), bytes.size());
+  if (!s.ok()) state_ = State::kFailed;
+  return s;
+}
+
+Status ContainerWriter::write_chunk(uint8_t type, std::span<const uint8_t> body) {
+  return write_or_fail(encode_chunk(type, body));
+}
+
+Status ContainerWriter::begin(const SequenceHeader& header) {
+  MC_RETURN_IF_ERROR(check_state(State::kNew, "begin"));
+  MC_RETURN_IF_ERROR(check_sequence_header(header));
+  if (sink_->size() != 0) return invalid_argument("begin: the sink is not empty");
+  header_ = header;
+  header_.frame_count = 0;
+  header_.bbox_min = {};
+  header_.bbox_max = {};
+  MC_RETURN_IF_ERROR(write_or_fail(encode_file_header()));
+  const std::vector<uint8_t> chunk = encode_sequence_header(header_);
+  sequence_header_offset_ = sink_->size();
+  sequence_header_size_ = chunk.size();
+  MC_RETURN_IF_ERROR(write_or_fail(chunk));
+  state_ = State::kOpen;
+  return Status();
+}
+
+Status ContainerWriter::add_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
+                                  uint32_t triangle_count, std::span<const uint8_t> payload) {
+  MC_RETURN_IF_ERROR(check_state(State::kOpen, "add_frame"));
+  const uint64_t index = frames_.size();
+  if (type != FrameType::kKeyframe)
+    return invalid_argument("add_frame: predicted frames are reserved in format 1.0");
+  if (reference != index)
+    return invalid_argument("add_frame: keyframe " + std::to_string(index) +
+                            " must reference itself, not " + std::to_string(reference));
+  if (index >= limits_.max_frames || index >= UINT32_MAX)
+    return limit_exceeded("add_frame: more than " + std::to_string(limits_.max_frames) +
+                          " frames");
+  if (vertex_count > limits_.max_elements || triangle_count > limits_.max_elements)
+    return limit_exceeded("add_frame: frame " + std::to_string(index) + " has more than " +
+                          std::to_string(limits_.max_elements) + " vertices or triangles");
+  ByteWriter body;
+  body.put_varint(index);
+  body.put_varint(index - reference);
+  body.put_varint(vertex_count);
+  body.put_varint(triangle_count);
+  body.put_bytes(payload);
+  std::vector<uint8_t> chunk = encode_chunk(kChunkKeyframe, body.bytes());
+  if (chunk.size() > limits_.max_frame_bytes)
+    return limit_exceeded("add_frame: frame " + std::to_string(index) + " chunk is " +
+                          std::to_string(chunk.size()) + " bytes, limit " +
+                          std::to_string(limits_.max_frame_bytes));
+  FrameInfo info{uint32_t(index), type,           reference,   vertex_count,
+                 triangle_count,  sink_->size(), chunk.size()};
+  MC_RETURN_IF_ERROR(write_or_fail(chunk));
+  frames_.push_back(info);
+  return Status();
+}
+
+Status ContainerWriter::set_metadata(std::string json) {
+  if (state_ == State::kFinished || state_ == State::kFailed)
+    return internal_error("set_metadata: the stream is already finished");
+  if (json.size() > limits_.max_metadata_bytes)
+    return limit_exceeded("set_metadata: " + std::to_string(json.size()) + " bytes, limit " +
+                          std::to_string(limits_.max_metadata_bytes));
+  if (!is_valid_utf8(json)) return invalid_argument("set_metadata: text is not UTF-8");
+  metadata_ = std::move(json);
+  return Status();
+}
+
+Status ContainerWriter::finish(const std::array<float, 3>& bbox_min,
+                               const std::array<float, 3>& bbox_max) {
+  MC_RETURN_IF_ERROR(check_state(State::kOpen, "finish"));
+  MC_RETURN_IF_ERROR(check_bbox(bbox_min, bbox_max, !frames_.empty()));
+  const uint64_t frames_start = sequence_header_offset_ + sequence_header_size_;
+  if (metadata_) {
+    const auto* text = reinterpret_cast<const uint8_t*>(metadata_->data());
+    MC_RETURN_IF_ERROR(write_chunk(kChunkMetadata, {text, metadata_->size()}));
+  }
+  const uint64_t index_offset = sink_->size();
+  MC_RETURN_IF_ERROR(write_or_fail(encode_index(frames_, frames_start)));
+  MC_RETURN_IF_ERROR(write_or_fail(encode_footer(index_offset)));
+
+  header_.frame_count = uint32_t(frames_.size());
+  header_.bbox_min = bbox_min;
+  header_.bbox_max = bbox_max;
+  const std::vector<uint8_t> patched = encode_sequence_header(header_);
+  if (patched.size() != sequence_header_size_) {
+    state_ = State::kFailed;
+    return internal_error("finish: the sequence header changed size");
+  }
+  Status s = sink_->write_at(sequence_header_offset_, patched.data(), patched.size());
+  state_ = s.ok() ? State::kFinished : State::kFailed;
+  return s;
+}
+
+}  // namespace mc::fmt
