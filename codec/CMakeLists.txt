@@ -3,6 +3,13 @@
 add_library(mc_codec
   mesh.cpp
   # mesh-io: begin (frame readers and writers)
+  mesh_io.cpp
+  obj_io.cpp
+  ply_io.cpp
+  stl_io.cpp
+  gltf_io.cpp
+  glb_writer.cpp
+  frame_source.cpp
   # mesh-io: end
   # keyframe-codec: begin
   keyframe_codec.cpp

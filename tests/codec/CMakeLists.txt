@@ -1,3 +1,6 @@
 # Tests of codec/ (see ../CMakeLists.txt for mc_add_test).
 mc_add_test(NAME mesh_test SOURCES mesh_test.cpp LIBS mc_codec)
 mc_add_test(NAME keyframe_codec_test SOURCES keyframe_codec_test.cpp LIBS mc_codec)
+# mesh-io: begin
+mc_add_test(NAME obj_io_test SOURCES obj_io_test.cpp LIBS mc_codec mc_format)
+# mesh-io: end
