@@ -9,6 +9,7 @@ add_library(mc_matcher
   # matcher-I (thesis ch. 3): begin
   # matcher-I: end
   # matcher-II (thesis ch. 4): begin
+  patch_extract.cpp
   parameterize.cpp
   laplacian_align.cpp
   patch_map.cpp

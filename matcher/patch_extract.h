@@ -58,18 +58,10 @@ enum class PatchReject : uint8_t {
   kClosed,                 // no boundary: a whole closed component, not a disk
   kMultipleBoundaries,     // more than one boundary loop (a hole too large to fill)
   kNotGenusZero,           // one boundary loop but Euler characteristic != 1 (handles)
+  kDisconnected,           // more than one vertex-connected component (validate only)
 };
-inline constexpr int kPatchRejectCount = 10;
+inline constexpr int kPatchRejectCount = 11;
 std::string_view patch_reject_name(PatchReject r);
-
-// Counts of rejections and trims over many extractions.
-struct PatchStats {
-  std::array<uint64_t, kPatchRejectCount> rejected{};  // index = PatchReject
-  uint64_t extracted = 0;          // patches that came out valid
-  uint64_t holes_filled = 0;       // enclosed holes closed with parent triangles
-  uint64_t triangles_trimmed = 0;  // triangles dropped by trimming
-  void add(PatchReject r) { ++rejected[size_t(r)]; }
-};
 
 struct Patch {
   Surface mesh;                         // local vertices and triangles
@@ -87,6 +79,16 @@ struct Patch {
   uint32_t triangles_trimmed = 0;
   PatchReject reject = PatchReject::kNone;
   bool valid() const { return reject == PatchReject::kNone; }
+};
+
+// Counts of rejections and trims over many extractions.
+struct PatchStats {
+  std::array<uint64_t, kPatchRejectCount> rejected{};  // index = PatchReject
+  uint64_t extracted = 0;          // patches that came out valid
+  uint64_t holes_filled = 0;       // enclosed holes closed with parent triangles
+  uint64_t triangles_trimmed = 0;  // triangles dropped by trimming
+  void add(PatchReject r) { ++rejected[size_t(r)]; }
+  void add_patch(const Patch& p);  // counts its reason, holes and trims
 };
 
 // Grows a patch around `seed` on `parent`. `excluded` (empty, or one flag per parent

@@ -7,3 +7,4 @@ mc_add_test(NAME laplacian_align_test SOURCES laplacian_align_test.cpp LIBS mc_m
 mc_add_test(NAME patch_map_test SOURCES patch_map_test.cpp LIBS mc_matcher)
 mc_add_test(NAME patch_error_test SOURCES patch_error_test.cpp LIBS mc_matcher)
 mc_add_test(NAME pair_validate_test SOURCES pair_validate_test.cpp LIBS mc_matcher)
+mc_add_test(NAME patch_extract_test SOURCES patch_extract_test.cpp LIBS mc_matcher)

@@ -121,3 +121,20 @@ inline Surface grid(int n) {
 }
 
 }  // namespace mc::match::test
+
+namespace mc::match::test {
+
+// uv_sphere with a smooth, asymmetric radial displacement that depends only on the direction:
+// two calls with different rings/segments tessellate the same lumpy closed surface.
+inline Surface lumpy_sphere(int rings, int segments) {
+  Surface s = uv_sphere(1.0, rings, segments);
+  for (Vec3& p : s.positions) {
+    const Vec3 d = p.normalized();
+    const double r = 1.0 + 0.15 * std::sin(3 * d.x() + 1) * std::cos(2 * d.y()) +
+                     0.1 * std::sin(4 * d.z() + 0.5 * d.x());
+    p = r * d;
+  }
+  return s;
+}
+
+}  // namespace mc::match::test
