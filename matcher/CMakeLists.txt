@@ -10,6 +10,7 @@ add_library(mc_matcher
   # matcher-I: end
   # matcher-II (thesis ch. 4): begin
   patch_extract.cpp
+  icp.cpp
   parameterize.cpp
   laplacian_align.cpp
   patch_map.cpp

@@ -56,7 +56,8 @@ struct IcpOptions {
   // `convergence` x the source patch's bounding-box diagonal.
   double convergence = 1e-7;
   double outlier_factor = 3.0;        // reject pairs beyond factor x median distance ...
-  double min_outlier_distance = 0.0;  // ... but never below this distance
+  double min_outlier_distance = 0.0;  // ... but never below this distance (0: 1e-4 x the
+                                      // source patch's bounding-box diagonal)
   double max_normal_angle_deg = 75.0;
   bool reject_target_boundary = true;
   int nearest_vertices = 8;           // target vertices whose triangles are searched
@@ -95,8 +96,8 @@ Eigen::Matrix3d seed_frame(const Patch& patch, double radius, bool* ambiguous = 
 // The candidate initial transforms of a seed pair (2 or 4, see the file comment).
 std::vector<RigidTransform> seed_alignments(const Patch& source, const Patch& target);
 
-// ICP of a patch pair from its seeds: tries every seed_alignments() candidate and returns the
-// lowest-RMS converged result (or the lowest-RMS one when none converged).
+// ICP of a patch pair from its seeds: runs a few iterations from every seed_alignments()
+// candidate, then refines the best one (lowest point RMS / inlier fraction) to convergence.
 StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
                                    const IcpOptions& options = {},
                                    const IcpConstraint* constraint = nullptr);

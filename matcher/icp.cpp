@@ -1,0 +1,420 @@
+// Point-to-plane ICP of a source patch against a target patch surface: thesis §4.1,
+// Algorithm 3, eq. 4.2 (Chen & Medioni 1992; rejection rules after Rusinkiewicz & Levoy
+// 2001 and Turk & Levoy 1994; closest point on a triangle after Ericson 2005, §5.1.5;
+// k-d tree: nanoflann). See icp.h for the contract.
+#include "matcher/icp.h"
+
+#include <nanoflann.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <new>
+#include <string>
+#include <unordered_map>
+
+#include "matcher/manifold.h"
+
+namespace mc::match {
+namespace {
+
+struct Cloud {
+  const std::vector<Vec3>* points;
+  size_t kdtree_get_point_count() const { return points->size(); }
+  double kdtree_get_pt(size_t i, size_t d) const { return (*points)[i][Eigen::Index(d)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
+                                        uint32_t>;
+
+// Closest point on triangle (a, b, c) to p (Ericson 2005, §5.1.5). `feature`: 0..2 a corner,
+// 3..5 the edge (a,b), (b,c), (c,a), 6 the interior.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         int& feature) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return feature = 0, a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return feature = 1, b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return feature = 3, Vec3(a + d1 / (d1 - d3) * ab);
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return feature = 2, c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return feature = 5, Vec3(a + d2 / (d2 - d6) * ac);
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return feature = 4, Vec3(b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b));
+  const double denom = 1.0 / (va + vb + vc);
+  const Vec3 q = a + ab * (vb * denom) + ac * (vc * denom);
+  if (!q.allFinite()) return feature = 0, a;  // degenerate triangle
+  feature = 6;
+  return q;
+}
+
+// The target side: k-d tree, incidence, unit normals and open-boundary features.
+class Target {
+ public:
+  explicit Target(const Surface& s)
+      : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
+    vt_ = vertex_triangles(s);
+    normals_.resize(s.triangle_count());
+    for (uint32_t t = 0; t < s.triangle_count(); ++t) normals_[t] = s.triangle_cross(t).normalized();
+    const ManifoldFlags f = manifold_flags(s.triangles, s.vertex_count());
+    boundary_vertex_ = f.vertex_on_boundary;
+    mark_boundary_edges();
+  }
+
+  struct Hit {
+    Vec3 point;
+    uint32_t triangle = 0;
+    double distance = INFINITY;
+    bool on_boundary = false;
+  };
+
+  Hit closest(const Vec3& p, int k) const {
+    uint32_t idx[32];
+    double d2[32];
+    const size_t n = tree_.knnSearch(p.data(), size_t(std::clamp(k, 1, 32)), idx, d2);
+    Hit best;
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t t : vt_.of(idx[i])) consider(p, t, best);
+    return best;
+  }
+  const Vec3& normal(uint32_t t) const { return normals_[t]; }
+
+ private:
+  void consider(const Vec3& p, uint32_t t, Hit& best) const {
+    int feature = 6;
+    const Vec3 q = closest_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2),
+                                       feature);
+    const double d = (q - p).norm();
+    if (d >= best.distance) return;
+    best = {q, t, d, on_boundary(t, feature)};
+  }
+  bool on_boundary(uint32_t t, int feature) const {
+    if (feature < 3) return boundary_vertex_[s_.triangles[t][feature]] != 0;
+    if (feature < 6) return (boundary_edges_[t] >> (feature - 3)) & 1u;
+    return false;
+  }
+  void mark_boundary_edges() {
+    std::unordered_map<uint64_t, int> count;
+    auto key = [](uint32_t a, uint32_t b) {
+      return uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+    };
+    for (const Tri& t : s_.triangles)
+      for (int e = 0; e < 3; ++e) ++count[key(t[e], t[(e + 1) % 3])];
+    boundary_edges_.assign(s_.triangle_count(), 0);
+    for (uint32_t t = 0; t < s_.triangle_count(); ++t)
+      for (int e = 0; e < 3; ++e)
+        if (count[key(s_.triangles[t][e], s_.triangles[t][(e + 1) % 3])] == 1)
+          boundary_edges_[t] |= uint8_t(1u << e);
+  }
+
+  const Surface& s_;
+  Cloud cloud_;
+  KdTree tree_;
+  Adjacency vt_;
+  std::vector<Vec3> normals_;
+  std::vector<uint8_t> boundary_vertex_;
+  std::vector<uint8_t> boundary_edges_;
+};
+
+struct Pair {
+  Vec3 p;  // transformed source point
+  Vec3 q;  // closest target point
+  Vec3 n;  // target triangle normal
+  double distance;
+};
+
+// Pairs every transformed source vertex with the target and applies the rejection rules.
+std::vector<Pair> pair_points(const std::vector<Vec3>& moved, const std::vector<Vec3>& normals,
+                              const Eigen::Matrix3d& rotation, const Target& target,
+                              const IcpOptions& opt, double floor) {
+  std::vector<Pair> pairs;
+  pairs.reserve(moved.size());
+  const double cos_max = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
+  for (size_t i = 0; i < moved.size(); ++i) {
+    const Target::Hit h = target.closest(moved[i], opt.nearest_vertices);
+    if (!std::isfinite(h.distance)) continue;
+    if (opt.reject_target_boundary && h.on_boundary) continue;
+    const Vec3& n = target.normal(h.triangle);
+    if (normals[i].squaredNorm() > 0 && (rotation * normals[i]).dot(n) < cos_max) continue;
+    pairs.push_back({moved[i], h.point, n, h.distance});
+  }
+  if (pairs.empty()) return pairs;
+  std::vector<double> d(pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) d[i] = pairs[i].distance;
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  const double limit = std::max(opt.outlier_factor * d[d.size() / 2], floor);
+  std::erase_if(pairs, [&](const Pair& x) { return x.distance > limit; });
+  return pairs;
+}
+
+double diagonal(const std::vector<Vec3>& p) {
+  Eigen::AlignedBox3d box;
+  for (const Vec3& x : p) box.extend(x);
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+// Normal equations of linearised eq. 4.2 (x = [omega, t]) plus the soft constraint.
+void accumulate(const std::vector<Pair>& pairs, const IcpConstraint* c,
+                const RigidTransform& current, Mat6& A, Vec6& b) {
+  A.setZero();
+  b.setZero();
+  for (const Pair& x : pairs) {
+    Vec6 j;
+    j << x.p.cross(x.n), x.n;
+    const double r = (x.p - x.q).dot(x.n);
+    A += j * j.transpose();
+    b += j * r;
+  }
+  if (c == nullptr || c->weight <= 0.0) return;
+  for (size_t i = 0; i < c->source_points.size(); ++i) {
+    const Vec3 p = current.apply(c->source_points[i]);
+    const Vec3 e = p - c->target_points[i];
+    for (int k = 0; k < 3; ++k) {
+      Vec6 j;
+      j << p.cross(Vec3::Unit(k)), Vec3::Unit(k);  // d/d omega of (omega x p)_k = (p x e_k)
+      A += c->weight * j * j.transpose();
+      b += c->weight * j * e[k];
+    }
+  }
+}
+
+RigidTransform solve_step(const Mat6& A, const Vec6& b) {
+  const double damping = 1e-9 * std::max(A.trace(), 1e-300);
+  const Vec6 x = -(A + damping * Mat6::Identity()).ldlt().solve(b);
+  RigidTransform step;
+  const Vec3 w = x.head<3>();
+  const double angle = w.norm();
+  if (angle > 0) step.rotation = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  step.translation = x.tail<3>();
+  return step;
+}
+
+
+Status check_inputs(const Surface& source, const Surface& target, const IcpConstraint* c) {
+  if (source.vertex_count() == 0 || target.triangle_count() == 0)
+    return invalid_argument("icp: empty source or target patch");
+  for (const Tri& t : target.triangles)
+    for (uint32_t v : t)
+      if (v >= target.vertex_count()) return invalid_argument("icp: bad target triangle");
+  if (c != nullptr && c->source_points.size() != c->target_points.size())
+    return invalid_argument("icp: constraint point counts differ");
+  return Status::ok_status();
+}
+
+double outlier_floor(const Surface& source, const IcpOptions& opt) {
+  return opt.min_outlier_distance > 0 ? opt.min_outlier_distance
+                                      : 1e-4 * diagonal(source.positions);
+}
+
+// RMS and inliers of the final transform.
+void measure(const Surface& source, const Target& target, const IcpOptions& opt, IcpResult& r) {
+  const std::vector<Vec3> normals = vertex_normals(source);
+  std::vector<Vec3> moved(source.vertex_count());
+  for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.transform.apply(source.positions[i]);
+  const std::vector<Pair> pairs = pair_points(moved, normals, r.transform.rotation, target, opt,
+                                               outlier_floor(source, opt));
+  r.inliers = pairs.size();
+  r.inlier_fraction = double(pairs.size()) / double(moved.size());
+  if (pairs.empty()) return;
+  double plane = 0, point = 0;
+  for (const Pair& x : pairs) {
+    plane += std::pow((x.p - x.q).dot(x.n), 2);
+    point += x.distance * x.distance;
+  }
+  r.rms = std::sqrt(plane / double(pairs.size()));
+  r.rms_point = std::sqrt(point / double(pairs.size()));
+  if (r.inlier_fraction < opt.min_inlier_fraction) r.converged = false;
+}
+
+IcpResult run_icp(const Surface& source, const Target& target, const RigidTransform& initial,
+                  const IcpOptions& opt, const IcpConstraint* c) {
+  const std::vector<Vec3> normals = vertex_normals(source);
+  const double tolerance = opt.convergence * std::max(diagonal(source.positions), 1e-300);
+  IcpResult r;
+  r.transform = initial;
+  std::vector<Vec3> moved(source.vertex_count());
+  for (r.iterations = 0; r.iterations < opt.max_iterations; ++r.iterations) {
+    for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.transform.apply(source.positions[i]);
+    const std::vector<Pair> pairs = pair_points(moved, normals, r.transform.rotation, target, opt,
+                                               outlier_floor(source, opt));
+    r.inliers = pairs.size();
+    r.inlier_fraction = double(pairs.size()) / double(moved.size());
+    if (pairs.size() < 6 || r.inlier_fraction < opt.min_inlier_fraction) {
+      r.converged = false;
+      break;
+    }
+    double plane = 0, point = 0;
+    for (const Pair& x : pairs) {
+      plane += std::pow((x.p - x.q).dot(x.n), 2);
+      point += x.distance * x.distance;
+    }
+    r.rms = std::sqrt(plane / double(pairs.size()));
+    r.rms_point = std::sqrt(point / double(pairs.size()));
+    Mat6 A;
+    Vec6 b;
+    accumulate(pairs, c, r.transform, A, b);
+    const RigidTransform step = solve_step(A, b);
+    double motion = 0;
+    for (const Vec3& p : moved) motion = std::max(motion, (step.apply(p) - p).norm());
+    r.transform = step * r.transform;
+    if (motion <= tolerance) {
+      r.converged = true;
+      ++r.iterations;
+      break;
+    }
+  }
+  measure(source, target, opt, r);
+  return r;
+}
+
+StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
+                                const RigidTransform& initial, const IcpOptions& opt,
+                                const IcpConstraint* c) {
+  MC_RETURN_IF_ERROR(check_inputs(source, target, c));
+  try {
+    const Target t(target);
+    IcpResult r = run_icp(source, t, initial, opt, c);
+    if (!r.transform.rotation.allFinite() || !r.transform.translation.allFinite())
+      return internal_error("icp: non-finite transform");
+    return r;
+  } catch (const std::bad_alloc&) {
+    return limit_exceeded("icp: out of memory");
+  } catch (const std::exception& e) {
+    return internal_error(std::string("icp: ") + e.what());
+  }
+}
+
+// Area-weighted normal and covariance of the triangles within `radius` of the seed.
+void local_moments(const Patch& patch, double radius, Vec3& normal, Eigen::Matrix3d& cov) {
+  const Surface& m = patch.mesh;
+  const bool all = radius <= 0 || patch.vertex_distance.size() != m.vertex_count();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  Vec3 first = Vec3::Zero();
+  normal.setZero();
+  double area = 0;
+  for (uint32_t t = 0; t < m.triangle_count(); ++t) {
+    if (!all) {
+      const Tri& tri = m.triangles[t];
+      if (std::max({patch.vertex_distance[tri[0]], patch.vertex_distance[tri[1]],
+                    patch.vertex_distance[tri[2]]}) > radius)
+        continue;
+    }
+    const Vec3 a = m.corner(t, 0), b = m.corner(t, 1), c = m.corner(t, 2);
+    const double ta = m.triangle_area(t);
+    const Vec3 mid = (a + b + c) / 3.0;
+    // Exact second moment of a triangle: A/12 (9 m m^T + a a^T + b b^T + c c^T).
+    second += ta / 12.0 * (9 * mid * mid.transpose() + a * a.transpose() + b * b.transpose() +
+                           c * c.transpose());
+    first += ta * mid;
+    normal += m.triangle_cross(t);
+    area += ta;
+  }
+  if (area <= 0) {
+    cov.setZero();
+    return;
+  }
+  const Vec3 mean = first / area;
+  cov = second / area - mean * mean.transpose();
+  normal.normalize();
+}
+
+}  // namespace
+
+double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const double c = ((a.transpose() * b).trace() - 1.0) / 2.0;
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+StatusOr<IcpResult> icp_align(const Surface& source, const Surface& target,
+                              const RigidTransform& initial, const IcpOptions& options,
+                              const IcpConstraint* constraint) {
+  return guarded_icp(source, target, initial, options, constraint);
+}
+
+Eigen::Matrix3d seed_frame(const Patch& patch, double radius, bool* ambiguous) {
+  Vec3 n;
+  Eigen::Matrix3d cov;
+  local_moments(patch, radius, n, cov);
+  if (!n.allFinite() || n.squaredNorm() == 0) n = Vec3::UnitZ();
+  const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - n * n.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(proj * cov * proj);
+  // Eigenvalues ascending: [0] ~ 0 along n, [1] and [2] in the plane.
+  Vec3 e1 = proj * eig.eigenvectors().col(2);
+  if (!e1.allFinite() || e1.norm() < 1e-12) e1 = n.unitOrthogonal();
+  e1.normalize();
+  if (ambiguous) *ambiguous = eig.eigenvalues()[1] > 0.75 * eig.eigenvalues()[2];
+  Eigen::Matrix3d f;
+  f.col(0) = e1;
+  f.col(1) = n.cross(e1);
+  f.col(2) = n;
+  return f;
+}
+
+std::vector<RigidTransform> seed_alignments(const Patch& source, const Patch& target) {
+  // Both frames over the same geodesic radius: the source patch's extent.
+  const double radius = source.radius;
+  bool amb_s = false, amb_t = false;
+  const Eigen::Matrix3d fs = seed_frame(source, radius, &amb_s);
+  const Eigen::Matrix3d ft = seed_frame(target, radius, &amb_t);
+  const int steps = (amb_s || amb_t) ? 8 : 2;
+  std::vector<RigidTransform> out;
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Matrix3d spin =
+        Eigen::AngleAxisd(2 * M_PI * k / steps, Vec3::UnitZ()).toRotationMatrix();
+    RigidTransform x;
+    x.rotation = ft * spin * fs.transpose();
+    x.translation = target.seed_position - x.rotation * source.seed_position;
+    out.push_back(x);
+  }
+  return out;
+}
+
+StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
+                                   const IcpOptions& options, const IcpConstraint* constraint) {
+  MC_RETURN_IF_ERROR(check_inputs(source.mesh, target.mesh, constraint));
+  // Coarse pass over every candidate, then the best one runs to convergence. Score: the
+  // point RMS divided by the inlier fraction, so a candidate cannot win by rejecting pairs.
+  IcpOptions coarse = options;
+  coarse.max_iterations = std::min(options.max_iterations, 8);
+  try {
+    const Target t(target.mesh);
+    double best_score = INFINITY;
+    RigidTransform best = seed_alignments(source, target).front();
+    for (const RigidTransform& start : seed_alignments(source, target)) {
+      const IcpResult r = run_icp(source.mesh, t, start, coarse, constraint);
+      if (r.inliers == 0) continue;
+      const double score = r.rms_point / r.inlier_fraction;
+      if (score < best_score) {
+        best_score = score;
+        best = r.transform;
+      }
+    }
+    IcpResult r = run_icp(source.mesh, t, best, options, constraint);
+    if (!r.transform.rotation.allFinite() || !r.transform.translation.allFinite())
+      return internal_error("icp: non-finite transform");
+    return r;
+  } catch (const std::bad_alloc&) {
+    return limit_exceeded("icp: out of memory");
+  } catch (const std::exception& e) {
+    return internal_error(std::string("icp: ") + e.what());
+  }
+}
+
+}  // namespace mc::match

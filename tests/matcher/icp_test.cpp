@@ -1,0 +1,179 @@
+// Tests of matcher/icp (thesis §4.1, Algorithm 3, eq. 4.2): a rigid pair with ground truth
+// (one lumpy surface tessellated twice, the second moved), the identity-start fast path,
+// closest points on triangles rather than vertices, outliers, and the ch. 7 soft constraint.
+#include "matcher/icp.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "tests/matcher/test_meshes.h"
+
+namespace mc::match {
+namespace {
+
+Surface moved(Surface s, const RigidTransform& x) {
+  for (Vec3& p : s.positions) p = x.apply(p);
+  return s;
+}
+
+RigidTransform make_transform(double degrees, Vec3 axis, Vec3 t) {
+  return {Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).toRotationMatrix(), t};
+}
+
+double diagonal(const Surface& s) {
+  Eigen::AlignedBox3d box;
+  for (const Vec3& p : s.positions) box.extend(p);
+  return box.diagonal().norm();
+}
+
+// The target triangle whose centroid is nearest to p: a seed as coarse as a voxel seed.
+SurfacePoint nearest_triangle(const Surface& s, const Vec3& p) {
+  SurfacePoint best{0, 1.0 / 3, 1.0 / 3};
+  double d = INFINITY;
+  for (uint32_t t = 0; t < s.triangle_count(); ++t) {
+    const double e = (s.point({t, 1.0 / 3, 1.0 / 3}) - p).squaredNorm();
+    if (e < d) {
+      d = e;
+      best.triangle = t;
+    }
+  }
+  return best;
+}
+
+struct RigidPairCase {
+  double degrees;
+  Vec3 axis;
+};
+
+class IcpRigidPair : public ::testing::TestWithParam<RigidPairCase> {};
+
+// The accuracy test: rotation within 1 degree and translation within 0.5% of the
+// diagonal of the ground truth for at least 90% of the valid patch pairs.
+TEST_P(IcpRigidPair, RecoversGroundTruthFromSeeds) {
+  const RigidTransform truth = make_transform(GetParam().degrees, GetParam().axis, {0.3, -0.2, 0.5});
+  const Surface src = test::lumpy_sphere(40, 80);
+  const Surface tgt = moved(test::lumpy_sphere(33, 70), truth);
+  const PatchContext src_ctx = make_patch_context(src), tgt_ctx = make_patch_context(tgt);
+  const PatchOptions opt{.area = 0.8};
+  const double diag = diagonal(tgt);
+  int valid = 0, good = 0;
+  for (uint32_t i = 0; i < 20; ++i) {
+    const SurfacePoint seed{(i * 317 + 50) % uint32_t(src.triangle_count()), 0.3, 0.3};
+    auto sp = extract_patch(src, src_ctx, seed, opt);
+    ASSERT_TRUE(sp.ok());
+    auto tp = extract_patch(tgt, tgt_ctx, nearest_triangle(tgt, truth.apply(src.point(seed))),
+                            target_options(opt));
+    ASSERT_TRUE(tp.ok());
+    if (!sp->valid() || !tp->valid()) continue;
+    ++valid;
+    auto r = icp_from_seeds(*sp, *tp);
+    ASSERT_TRUE(r.ok()) << r.status().to_string();
+    const double angle = rotation_angle_between(r->transform.rotation, truth.rotation) * 180 / M_PI;
+    const double shift = (r->transform.translation - truth.translation).norm();
+    good += angle < 1.0 && shift < 0.005 * diag;
+    if (!(angle < 1.0 && shift < 0.005 * diag))
+      std::printf("seed %u: %.3f deg, shift %.4f, rms %.2e\n", i, angle, shift, r->rms_point);
+  }
+  EXPECT_GE(valid, 18);
+  EXPECT_GE(good, (9 * valid + 9) / 10) << "of " << valid;
+}
+
+INSTANTIATE_TEST_SUITE_P(Rotations, IcpRigidPair,
+                         ::testing::Values(RigidPairCase{35, {1, 2, 3}},
+                                           RigidPairCase{120, {-1, 0.5, 0.2}},
+                                           RigidPairCase{175, {0, 0, 1}}));
+
+TEST(Icp, IdentityStartRecoversSmallMotion) {
+  const RigidTransform truth = make_transform(4, {0.2, 1, 0.1}, {0.02, 0.01, -0.03});
+  const Surface src = test::lumpy_sphere(40, 80);
+  const Surface tgt = moved(test::lumpy_sphere(33, 70), truth);
+  auto sp = extract_patch(src, make_patch_context(src), {2500, 0.3, 0.3}, {.area = 1.0});
+  ASSERT_TRUE(sp.ok() && sp->valid());
+  auto r = icp_align(sp->mesh, tgt, RigidTransform{});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->converged);
+  EXPECT_LT(rotation_angle_between(r->transform.rotation, truth.rotation) * 180 / M_PI, 0.5);
+  EXPECT_LT((r->transform.translation - truth.translation).norm(), 0.01);
+  EXPECT_LT(r->rms_point, 0.003);
+}
+
+// A fine grid above a plane made of two large triangles: closest VERTEX pairs would leave a
+// metre-scale error; closest points on the triangles bring it to zero.
+TEST(Icp, PairsWithClosestPointOnTriangles) {
+  Surface target;
+  target.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  target.triangles = {{0, 1, 2}, {0, 2, 3}};
+  Surface source = test::grid(4);
+  for (Vec3& p : source.positions) p.z() = 0.1;
+  auto r = icp_align(source, target, RigidTransform{});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->converged);
+  EXPECT_EQ(r->inliers, source.vertex_count());
+  EXPECT_NEAR(r->transform.translation.z(), -0.1, 1e-9);
+  EXPECT_LT(r->rms_point, 1e-9);
+  EXPECT_LT(rotation_angle_between(r->transform.rotation, Eigen::Matrix3d::Identity()), 1e-9);
+}
+
+TEST(Icp, SoftConstraintPullsAlongTheSlidingDirection) {
+  Surface target;
+  target.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  target.triangles = {{0, 1, 2}, {0, 2, 3}};
+  Surface source = test::grid(4);
+  for (Vec3& p : source.positions) p.z() = 0.1;
+  // Point-to-plane alone cannot see a shift within the plane ...
+  auto free = icp_align(source, target, RigidTransform{});
+  ASSERT_TRUE(free.ok());
+  EXPECT_NEAR(free->transform.translation.x(), 0.0, 1e-6);
+  // ... the constraint pulls three source points 0.3 along -x (and onto the plane).
+  IcpConstraint c;
+  for (uint32_t v : {0u, 4u, 20u}) {
+    c.source_points.push_back(source.positions[v]);
+    c.target_points.push_back(source.positions[v] + Vec3(-0.3, 0, -0.1));
+  }
+  c.weight = 1.0;
+  auto pulled = icp_align(source, target, RigidTransform{}, {}, &c);
+  ASSERT_TRUE(pulled.ok());
+  EXPECT_NEAR(pulled->transform.translation.x(), -0.3, 1e-6);
+  EXPECT_NEAR(pulled->transform.translation.z(), -0.1, 1e-6);
+}
+
+TEST(Icp, OutliersAreRejected) {
+  const RigidTransform truth = make_transform(3, {1, 0, 0}, {0.01, 0, 0});
+  const Surface src = test::lumpy_sphere(40, 80);
+  const Surface tgt = moved(test::lumpy_sphere(33, 70), truth);
+  auto sp = extract_patch(src, make_patch_context(src), {2500, 0.3, 0.3}, {.area = 1.0});
+  ASSERT_TRUE(sp.ok() && sp->valid());
+  Surface noisy = sp->mesh;
+  for (int k = 0; k < 20; ++k) noisy.positions.push_back(noisy.positions[size_t(k) * 7] * 1.5);
+  auto r = icp_align(noisy, tgt, RigidTransform{});
+  ASSERT_TRUE(r.ok());
+  EXPECT_LE(r->inliers, sp->mesh.vertex_count());
+  EXPECT_LT(rotation_angle_between(r->transform.rotation, truth.rotation) * 180 / M_PI, 0.5);
+}
+
+TEST(Icp, BadInputsAreErrors) {
+  const Surface t = test::tetrahedron();
+  EXPECT_FALSE(icp_align(Surface{}, t, RigidTransform{}).ok());
+  EXPECT_FALSE(icp_align(t, Surface{}, RigidTransform{}).ok());
+  IcpConstraint c;
+  c.source_points.push_back(Vec3::Zero());
+  EXPECT_FALSE(icp_align(t, t, RigidTransform{}, {}, &c).ok());
+  Surface broken = t;
+  broken.triangles.push_back({0, 1, 9});
+  EXPECT_FALSE(icp_align(t, broken, RigidTransform{}).ok());
+}
+
+TEST(Icp, TransformAlgebra) {
+  const RigidTransform a = make_transform(30, {1, 1, 0}, {1, 2, 3});
+  const RigidTransform b = make_transform(-70, {0, 1, 1}, {-1, 0, 2});
+  const Vec3 p(0.3, -0.7, 2.0);
+  EXPECT_NEAR(((a * b).apply(p) - a.apply(b.apply(p))).norm(), 0, 1e-12);
+  EXPECT_NEAR((a.inverse().apply(a.apply(p)) - p).norm(), 0, 1e-12);
+  EXPECT_NEAR(rotation_angle_between(a.rotation, a.rotation), 0, 1e-7);
+  EXPECT_NEAR(rotation_angle_between(Eigen::Matrix3d::Identity(), a.rotation) * 180 / M_PI, 30,
+              1e-9);
+}
+
+}  // namespace
+}  // namespace mc::match
