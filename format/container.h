@@ -67,6 +67,9 @@ struct Limits {
   uint64_t max_frame_bytes = uint64_t(1) << 30;     // size of one frame chunk
   uint64_t max_metadata_bytes = uint64_t(16) << 20;  // metadata JSON text
   uint64_t max_elements = uint64_t(1) << 28;         // vertices or triangles of one frame
+  // false skips every CRC32C check (like zstd's ZSTD_d_forceIgnoreChecksum): for fuzzing the
+  // parser behind the checksums, or input already verified. Structure is checked regardless.
+  bool verify_checksums = true;
 };
 
 class ContainerWriter {

@@ -36,7 +36,8 @@ StatusOr<ChunkPrefix> parse_prefix(std::span<const uint8_t> bytes, uint64_t offs
   return p;
 }
 
-Status check_crc(std::span<const uint8_t> chunk, uint64_t offset, uint8_t type) {
+Status check_crc(std::span<const uint8_t> chunk, uint64_t offset, uint8_t type, bool verify) {
+  if (!verify) return Status();
   const size_t covered = chunk.size() - kChunkCrcSize;
   const uint32_t stored = load_le32(chunk.data() + covered);
   const uint32_t computed = crc32c(chunk.data(), covered);
@@ -179,7 +180,7 @@ StatusOr<ChunkPrefix> ContainerReader::Opener::read_prefix(uint64_t offset, uint
 StatusOr<std::vector<uint8_t>> ContainerReader::Opener::read_chunk(uint64_t offset,
                                                                    const ChunkPrefix& p) {
   MC_ASSIGN_OR_RETURN(auto chunk, read(offset, p.chunk_size(), "chunk"));
-  MC_RETURN_IF_ERROR(check_crc(chunk, offset, p.type));
+  MC_RETURN_IF_ERROR(check_crc(chunk, offset, p.type, limits_.verify_checksums));
   return chunk;
 }
 
@@ -196,7 +197,7 @@ Status ContainerReader::Opener::read_file_header() {
     return unsupported_version("format " + std::to_string(major) + "." +
                                std::to_string(minor) + " (this decoder reads " +
                                std::to_string(kFormatMajor) + ".x)");
-  if (crc32c(h.data(), 12) != load_le32(&h[12]))
+  if (limits_.verify_checksums && crc32c(h.data(), 12) != load_le32(&h[12]))
     return corrupt_stream("offset 12: file header CRC mismatch");
   const uint32_t flags = load_le32(&h[8]);
   if (flags != 0)
@@ -216,7 +217,7 @@ Status ContainerReader::Opener::read_footer() {
   MC_ASSIGN_OR_RETURN(auto f, read(footer, kFooterSize, "footer"));
   if (!std::equal(kFooterMagic.begin(), kFooterMagic.end(), f.begin() + 8))
     return corrupt_stream(at(footer + 8) + "bad footer magic (truncated stream?)");
-  if (crc32c(f.data(), 12) != load_le32(&f[12]))
+  if (limits_.verify_checksums && crc32c(f.data(), 12) != load_le32(&f[12]))
     return corrupt_stream(at(footer + 12) + "footer CRC mismatch");
   index_offset_ = load_le64(f.data());
   if (index_offset_ < kFileHeaderSize + kMinChunkSize ||
@@ -324,7 +325,7 @@ Status ContainerReader::Opener::walk(uint64_t begin, uint64_t end) {
                                  chunk_type_name(p.type) + " (this decoder reads format " +
                                  std::to_string(kFormatMajor) + "." +
                                  std::to_string(kFormatMinor) + ")");
-    } else {
+    } else if (limits_.verify_checksums) {
       MC_RETURN_IF_ERROR(check_skipped_crc(offset, p));
     }
     offset += p.chunk_size();
@@ -405,7 +406,7 @@ StatusOr<std::vector<uint8_t>> ContainerReader::read_frame(uint32_t index) {
   if (p.chunk_size() != f.size)
     return corrupt_stream(where + "chunk is " + std::to_string(p.chunk_size()) +
                           " bytes, the index says " + std::to_string(f.size));
-  MC_RETURN_IF_ERROR(check_crc(chunk, f.offset, p.type));
+  MC_RETURN_IF_ERROR(check_crc(chunk, f.offset, p.type, limits_.verify_checksums));
   ByteReader r(std::span<const uint8_t>(chunk).subspan(p.prefix_size, p.body_size),
                f.offset + p.prefix_size);
   MC_ASSIGN_OR_RETURN(const uint32_t number, r.read_varint32());

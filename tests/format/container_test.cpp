@@ -509,6 +509,24 @@ TEST(ContainerHostile, EveryBitFlipIsDetected) {
   }
 }
 
+TEST(ContainerReader, ChecksumsCanBeSkippedButStructureIsStillChecked) {
+  std::vector<uint8_t> bytes = write_golden();
+  auto r = open_bytes(bytes);
+  ASSERT_TRUE(r.ok());
+  const FrameInfo f0 = r->frames()[0];
+  bytes[f0.offset + f0.size - 5] ^= 1;  // last payload byte of frame 0
+  Limits no_crc;
+  no_crc.verify_checksums = false;
+  auto lax = open_bytes(bytes, no_crc);
+  ASSERT_TRUE(lax.ok()) << lax.status().to_string();
+  EXPECT_EQ(*lax->read_frame(0), (std::vector<uint8_t>{'D', 'R', '@'}));
+  auto strict = open_bytes(bytes);
+  ASSERT_TRUE(strict.ok());
+  EXPECT_EQ(strict->read_frame(0).status().code(), StatusCode::kCorruptStream);
+  bytes[3] ^= 1;  // magic
+  EXPECT_EQ(open_bytes(bytes, no_crc).status().code(), StatusCode::kCorruptStream);
+}
+
 TEST(ContainerHostile, EveryByteInvertedFailsCleanly) {
   StreamSpec spec;
   spec.frames = 4;

@@ -1,0 +1,31 @@
+# fuzz/: libFuzzer target for the .mcs container, its replay driver, and the seed corpus
+# generator. The replay driver is always built and runs the committed corpus under ctest;
+# the libFuzzer binary needs MC_BUILD_FUZZERS=ON and clang. See fuzz/README.md.
+
+# Replay: the fuzz function linked against the normal mc_format.
+add_executable(container_fuzz_replay container_fuzz.cpp container_fuzz_replay.cpp)
+target_link_libraries(container_fuzz_replay PRIVATE mc_format mc_warnings)
+add_test(NAME container_fuzz_replay
+         COMMAND container_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/container)
+
+# Seed corpus generator (run by hand: make_container_corpus fuzz/corpus/container).
+add_executable(make_container_corpus EXCLUDE_FROM_ALL make_container_corpus.cpp)
+target_link_libraries(make_container_corpus PRIVATE mc_format mc_warnings)
+
+if(MC_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MC_BUILD_FUZZERS needs clang (CC=clang CXX=clang++)")
+  endif()
+  # The fuzzer instruments format/ itself, so it compiles mc_format's sources again with
+  # coverage and sanitizers rather than linking the uninstrumented library.
+  get_target_property(mc_format_sources mc_format SOURCES)
+  get_target_property(mc_format_dir mc_format SOURCE_DIR)
+  list(TRANSFORM mc_format_sources PREPEND "${mc_format_dir}/")
+  set(mc_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer -g)
+  add_executable(container_fuzz container_fuzz.cpp ${mc_format_sources})
+  target_include_directories(container_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(container_fuzz PRIVATE mc_base mc_warnings zstd::libzstd_shared)
+  target_compile_options(container_fuzz PRIVATE ${mc_fuzz_flags})
+  target_link_options(container_fuzz PRIVATE ${mc_fuzz_flags})
+endif()
