@@ -7,15 +7,31 @@
 // KHR_draco_mesh_compression are decoded with draco::Decoder from the extension's bufferView,
 // taking the POSITION attribute by the extension's attribute id. Every accessor is checked
 // against its bufferView and buffer before it is read.
-#include <tiny_gltf.h>
-
+//
+// tinygltf (the Debian package's header) is compiled into this file under a private namespace
+// instead of linking libtinygltf.so: Debian's libdraco.so.7 exports its own, differently laid
+// out copy of tinygltf, and in an executable linking both, every tinygltf:: call binds to
+// whichever library the dynamic linker sees first (draco's, with CMake's link order), which
+// then reads the loader's fields at the wrong offsets. Images are neither decoded nor loaded;
+// external buffers are read through our own bounded file callbacks.
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "codec/mesh_io.h"
 #include "codec/mesh_io_internal.h"
 #include "draco/compression/decode.h"
+#include "format/file_io.h"
+
+#define tinygltf mc_tinygltf
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include <tiny_gltf.h>
+#undef tinygltf
+namespace tinygltf = mc_tinygltf;
 
 namespace mc {
 namespace {
@@ -274,8 +290,7 @@ Status triangulate(int mode, const std::vector<uint32_t>& idx, std::vector<Trian
     for (size_t i = 0; i + 2 < idx.size(); i += 3) out->push_back({idx[i], idx[i + 1], idx[i + 2]});
   } else if (mode == kTriangleStrip) {
     for (size_t i = 0; i + 2 < idx.size(); ++i) {
-      if (i % 2 == 0) out->push_back({idx[i], idx[i + 1], idx[i + 2]});
-      else out->push_back({idx[i + 1], idx[i], idx[i + 2]});
+      out->push_back({idx[i], idx[i + 1 + i % 2], idx[i + 2 - i % 2]});
     }
   } else if (mode == kTriangleFan) {
     for (size_t i = 1; i + 1 < idx.size(); ++i) out->push_back({idx[i], idx[i + 1], idx[0]});
@@ -412,6 +427,100 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
   return true;
 }
 
+// External buffers of a .gltf are read with a size limit; paths are not shell-expanded.
+constexpr uint64_t kMaxExternalBufferBytes = uint64_t(1) << 31;
+
+bool fs_file_exists(const std::string& path, void*) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
+std::string fs_expand_path(const std::string& path, void*) { return path; }
+
+bool fs_read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                  void*) {
+  StatusOr<std::vector<uint8_t>> bytes = fmt::read_file(path, kMaxExternalBufferBytes);
+  if (!bytes.ok()) {
+    if (err) *err += bytes.status().message() + "\n";
+    return false;
+  }
+  *out = std::move(bytes).value();
+  return true;
+}
+
+bool fs_write_file(std::string* err, const std::string&, const std::vector<unsigned char>&,
+                   void*) {
+  if (err) *err += "writing is not supported by the reader\n";
+  return false;
+}
+
+// tinygltf 2.7 rejects a primitive whose indices accessor has no bufferView, which is what
+// KHR_draco_mesh_compression prescribes (the indices live in the Draco payload). Such
+// "indices" are dropped from the JSON before tinygltf sees it; the Draco mesh supplies them.
+bool drop_draco_indices(nlohmann::json& doc) {
+  bool changed = false;
+  if (!doc.is_object() || !doc.contains("meshes") || !doc["meshes"].is_array()) return false;
+  const nlohmann::json* accessors =
+      doc.contains("accessors") && doc["accessors"].is_array() ? &doc["accessors"] : nullptr;
+  for (nlohmann::json& mesh : doc["meshes"]) {
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) {
+      continue;
+    }
+    for (nlohmann::json& prim : mesh["primitives"]) {
+      if (!prim.is_object() || !prim.contains("indices") || !prim["indices"].is_number_unsigned() ||
+          !prim.contains("extensions") || !prim["extensions"].is_object() ||
+          !prim["extensions"].contains("KHR_draco_mesh_compression")) {
+        continue;
+      }
+      const size_t a = prim["indices"].get<size_t>();
+      if (accessors && a < accessors->size() && (*accessors)[a].is_object() &&
+          (*accessors)[a].contains("bufferView")) {
+        continue;
+      }
+      prim.erase("indices");
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+uint32_t load_le32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+// Returns the input rewritten by drop_draco_indices, or nothing when it needs no change (or
+// is malformed: tinygltf then reports the error).
+std::optional<std::vector<uint8_t>> prepare_for_tinygltf(std::span<const uint8_t> bytes,
+                                                         bool is_binary) {
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (text.find("KHR_draco_mesh_compression") == std::string_view::npos) return std::nullopt;
+  size_t json_at = 0, json_len = bytes.size();
+  if (is_binary) {
+    if (bytes.size() < 20 || load_le32(bytes.data() + 16) != 0x4E4F534Au) return std::nullopt;
+    json_at = 20;
+    json_len = load_le32(bytes.data() + 12);
+    if (json_len > bytes.size() - 20) return std::nullopt;
+  }
+  nlohmann::json doc = nlohmann::json::parse(bytes.begin() + long(json_at),
+                                             bytes.begin() + long(json_at + json_len), nullptr,
+                                             /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !drop_draco_indices(doc)) return std::nullopt;
+  std::string json_text = doc.dump();
+  if (!is_binary) return std::vector<uint8_t>(json_text.begin(), json_text.end());
+  while (json_text.size() % 4 != 0) json_text.push_back(' ');
+  const std::span<const uint8_t> rest = bytes.subspan(json_at + json_len);
+  std::vector<uint8_t> out;
+  const uint64_t total = 20 + json_text.size() + rest.size();
+  if (total > UINT32_MAX) return std::nullopt;
+  out.reserve(size_t(total));
+  for (uint32_t v : {0x46546C67u, 2u, uint32_t(total), uint32_t(json_text.size()), 0x4E4F534Au}) {
+    io::append_le(out, v);
+  }
+  out.insert(out.end(), json_text.begin(), json_text.end());
+  out.insert(out.end(), rest.begin(), rest.end());
+  return out;
+}
+
 }  // namespace
 
 StatusOr<Mesh> read_gltf_bytes(std::span<const uint8_t> bytes, std::string_view name,
@@ -419,8 +528,12 @@ StatusOr<Mesh> read_gltf_bytes(std::span<const uint8_t> bytes, std::string_view 
   try {
     if (extras) *extras = VertexExtras{};
     if (bytes.size() > UINT32_MAX) return limit_exceeded(std::string(name) + ": glTF over 4 GiB");
+    const std::optional<std::vector<uint8_t>> prepared = prepare_for_tinygltf(bytes, is_binary);
+    if (prepared) bytes = *prepared;
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&skip_image, nullptr);
+    loader.SetFsCallbacks({&fs_file_exists, &fs_expand_path, &fs_read_file, &fs_write_file,
+                           nullptr});
     tinygltf::Model model;
     std::string err, warn;
     const std::string base_dir = std::filesystem::path(name).parent_path().string();

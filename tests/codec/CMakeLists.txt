@@ -3,4 +3,9 @@ mc_add_test(NAME mesh_test SOURCES mesh_test.cpp LIBS mc_codec)
 mc_add_test(NAME keyframe_codec_test SOURCES keyframe_codec_test.cpp LIBS mc_codec)
 # mesh-io: begin
 mc_add_test(NAME obj_io_test SOURCES obj_io_test.cpp LIBS mc_codec mc_format)
+mc_add_test(NAME ply_io_test SOURCES ply_io_test.cpp LIBS mc_codec mc_format)
+mc_add_test(NAME stl_io_test SOURCES stl_io_test.cpp LIBS mc_codec)
+mc_add_test(NAME gltf_io_test SOURCES gltf_io_test.cpp
+  LIBS mc_codec mc_format draco::draco nlohmann_json::nlohmann_json)
+mc_add_test(NAME frame_source_test SOURCES frame_source_test.cpp LIBS mc_codec)
 # mesh-io: end
