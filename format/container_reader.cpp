@@ -293,10 +293,10 @@ Status ContainerReader::Opener::read_index() {
   if (listed != count)
     return corrupt_stream(at(index_offset_) + "frame index lists " + std::to_string(listed) +
                           " frames, the sequence header " + std::to_string(count));
-  out_.frames_.reserve(count);  // bounded: count * kMinIndexEntrySize <= body bytes below
   if (uint64_t(count) * kMinIndexEntrySize > r.remaining())
     return corrupt_stream(at(index_offset_) + "frame index too short for " +
                           std::to_string(count) + " frames");
+  out_.frames_.reserve(count);  // bounded by the index bytes just checked
   uint64_t cursor = frames_start_;
   for (uint32_t i = 0; i < count; ++i) {
     const uint64_t entry_offset = r.stream_offset();
@@ -321,7 +321,7 @@ Status ContainerReader::Opener::walk(uint64_t begin, uint64_t end) {
       return corrupt_stream(at(offset) + "chunk " + chunk_type_name(p.type) +
                             " is not allowed here (not in the frame index)");
     } else if (!is_skippable_chunk(p.type)) {
-      return unsupported_version(at(offset) + "unknown must-understand chunk " +
+      return unsupported_version(at(offset) + "unknown chunk " +
                                  chunk_type_name(p.type) + " (this decoder reads format " +
                                  std::to_string(kFormatMajor) + "." +
                                  std::to_string(kFormatMinor) + ")");

@@ -1,11 +1,15 @@
 // Writes the seed corpus of the container fuzz target (fuzz/corpus/container): valid .mcs 1.0
-// streams of a few shapes, plus truncated and bit-flipped copies, each under 4 KB.
+// streams of a few shapes, streams of a newer minor version with an extra chunk before the
+// index (skippable: must open; must-understand: must be rejected), plus truncated and
+// bit-flipped copies, each under 4 KB.
 //   make_container_corpus <output directory>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "format/bytes.h"
 #include "format/container.h"
+#include "format/crc32c.h"
 
 namespace {
 
@@ -38,6 +42,26 @@ std::vector<uint8_t> stream(uint32_t frames, size_t size, bool compressed,
   return sink.take();
 }
 
+// `bytes` with minor version `minor` and a chunk of `type` inserted before the frame index
+// (the header CRC and the footer's index offset are fixed up).
+std::vector<uint8_t> with_extra_chunk(std::vector<uint8_t> bytes, uint16_t minor, uint8_t type) {
+  const size_t footer = bytes.size() - 16;
+  const uint64_t index_offset = load_le64(&bytes[footer]);
+  store_le16(&bytes[6], minor);
+  store_le32(&bytes[12], crc32c(bytes.data(), 12));
+  ByteWriter chunk;
+  chunk.put_u8(type);
+  chunk.put_varint(5);
+  chunk.put_bytes(std::string_view("extra"));
+  chunk.put_u32(crc32c(chunk.bytes().data(), chunk.size()));
+  bytes.insert(bytes.begin() + std::ptrdiff_t(index_offset), chunk.bytes().begin(),
+               chunk.bytes().end());
+  const size_t new_footer = footer + chunk.size();
+  store_le64(&bytes[new_footer], index_offset + chunk.size());
+  store_le32(&bytes[new_footer + 12], crc32c(&bytes[new_footer], 12));
+  return bytes;
+}
+
 bool save(const std::string& dir, const std::string& name, const std::vector<uint8_t>& b) {
   return write_file_atomic(dir + "/" + name, b).ok();
 }
@@ -56,6 +80,10 @@ int main(int argc, char** argv) {
       {"valid_three_frames_metadata.mcs", stream(3, 200, false, R"({"name":"seed"})")},
       {"valid_zstd_payloads.mcs", stream(4, 600, true, R"({"zstd":true})")},
       {"valid_many_small_frames.mcs", stream(40, 8, false, "")},
+      {"valid_v1_1_skippable_chunk.mcs",
+       with_extra_chunk(stream(2, 30, false, R"({"v":"1.1"})"), 1, 0x80)},
+      {"unsupported_must_understand_chunk.mcs",
+       with_extra_chunk(stream(2, 30, false, ""), 1, 0x42)},
   };
   bool ok = true;
   for (const auto& [name, bytes] : valid) {

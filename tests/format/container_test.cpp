@@ -6,12 +6,29 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <new>
 #include <unistd.h>
 
 #include "format/bytes.h"
 #include "format/crc32c.h"
+
+// The largest single allocation since the last reset, to check that the reader never
+// allocates what a size field claims before checking it against the bytes present.
+static std::atomic<size_t> g_largest_allocation{0};
+
+void* operator new(size_t n) {
+  size_t seen = g_largest_allocation.load();
+  while (n > seen && !g_largest_allocation.compare_exchange_weak(seen, n)) {
+  }
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
 
 namespace mc::fmt {
 namespace {
@@ -419,6 +436,24 @@ TEST(ContainerReader, HugeCountsDoNotAllocate) {
   r.index_and_footer({});
   auto opened = open_bytes(r.bytes);
   EXPECT_EQ(opened.status().code(), StatusCode::kCorruptStream);
+  // An index that claims as many frames as the header but holds no entries.
+  RawStream claims;
+  claims.header();
+  claims.sequence_header(1000000);
+  ByteWriter body;
+  body.put_varint(1000000);
+  claims.append(RawStream::chunk(0x05, body.bytes()));
+  ByteWriter footer;
+  footer.put_u64(claims.bytes.size() - RawStream::chunk(0x05, body.bytes()).size());
+  footer.put_bytes(std::vector<uint8_t>{'S', 'C', 'M', 0x89});
+  footer.put_u32(crc32c(footer.bytes().data(), footer.size()));
+  claims.append(footer.bytes());
+  g_largest_allocation = 0;
+  auto short_index = open_bytes(claims.bytes);
+  EXPECT_LT(g_largest_allocation.load(), size_t(64) << 10);
+  EXPECT_EQ(short_index.status().code(), StatusCode::kCorruptStream);
+  EXPECT_NE(short_index.status().message().find("too short"), std::string::npos)
+      << short_index.status().to_string();
   RawStream big;
   big.header();
   big.sequence_header(UINT32_MAX);
