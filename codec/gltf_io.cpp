@@ -413,6 +413,13 @@ StatusOr<Mesh> GltfReader::read() {
     }
   }
   for (int r : roots) MC_RETURN_IF_ERROR(visit_node(r, kIdentity, 0));
+  if (model_.nodes.empty()) {  // meshes without any node: take them untransformed
+    for (size_t i = 0; i < model_.meshes.size(); ++i) {
+      for (const tinygltf::Primitive& prim : model_.meshes[i].primitives) {
+        MC_RETURN_IF_ERROR(add_primitive(prim, kIdentity, int(i)));
+      }
+    }
+  }
   // Extras are kept only where every merged primitive had them.
   if (extras_ && extras_->ids.size() != mesh_.positions.size()) extras_->ids.clear();
   if (extras_ && extras_->velocities.size() != mesh_.positions.size()) {

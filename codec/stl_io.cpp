@@ -178,23 +178,31 @@ StatusOr<Mesh> AsciiStlReader::read() {
   }
 }
 
+Status size_mismatch(std::span<const uint8_t> bytes, std::string_view name) {
+  if (bytes.size() < 84) return io::bad_input_in(name, "STL file shorter than its 84-byte header");
+  return io::bad_input_in(name, "binary STL claims " +
+                                    std::to_string(load_u32_le(bytes.data() + 80)) +
+                                    " triangles but has " + std::to_string(bytes.size()) +
+                                    " bytes (expected 84 + 50 per triangle)");
+}
+
 }  // namespace
 
 StatusOr<Mesh> read_stl_bytes(std::span<const uint8_t> bytes, std::string_view name,
                               ReadReport* report) {
-  (void)report;  // STL carries no attributes v1 drops other than facet normals, recomputable
   try {
-    if (bytes.size() >= 84) {
-      const uint64_t n = load_u32_le(bytes.data() + 80);
-      if (84 + 50 * n == bytes.size()) return read_binary_stl(bytes, name);
-    }
+    StatusOr<Mesh> mesh = bad_input(std::string(name) + ": not an STL file");
     const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-    if (text.substr(0, 5) == "solid") return AsciiStlReader(text, name).read();
-    if (bytes.size() < 84) return io::bad_input_in(name, "STL file shorter than its 84-byte header");
-    return io::bad_input_in(name, "binary STL claims " +
-                                      std::to_string(load_u32_le(bytes.data() + 80)) +
-                                      " triangles but has " + std::to_string(bytes.size()) +
-                                      " bytes (expected 84 + 50 per triangle)");
+    if (bytes.size() >= 84 && 84 + 50 * uint64_t(load_u32_le(bytes.data() + 80)) == bytes.size()) {
+      mesh = read_binary_stl(bytes, name);
+    } else if (text.substr(0, 5) == "solid") {
+      mesh = AsciiStlReader(text, name).read();
+    } else {
+      return size_mismatch(bytes, name);
+    }
+    // Facet normals are dropped (one per triangle); they are recomputable from positions.
+    if (mesh.ok() && report) report->dropped_normals += mesh->triangle_count();
+    return mesh;
   } catch (const std::bad_alloc&) {
     return limit_exceeded(std::string(name) + ": out of memory while reading STL");
   }

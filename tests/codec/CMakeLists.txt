@@ -8,4 +8,5 @@ mc_add_test(NAME stl_io_test SOURCES stl_io_test.cpp LIBS mc_codec)
 mc_add_test(NAME gltf_io_test SOURCES gltf_io_test.cpp
   LIBS mc_codec mc_format draco::draco nlohmann_json::nlohmann_json)
 mc_add_test(NAME frame_source_test SOURCES frame_source_test.cpp LIBS mc_codec)
+mc_add_test(NAME mesh_io_test SOURCES mesh_io_test.cpp LIBS mc_codec mc_format)
 # mesh-io: end
