@@ -13,6 +13,8 @@ add_library(mc_codec
   # mesh-io: end
   # keyframe-codec: begin
   keyframe_codec.cpp
+  encoder.cpp
+  decoder.cpp
   # keyframe-codec: end
 )
 target_link_libraries(mc_codec PUBLIC mc_base mc_format PRIVATE mc_warnings draco::draco

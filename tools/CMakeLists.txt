@@ -4,8 +4,6 @@ target_link_libraries(mc_tool_common PUBLIC mc_base CLI11::CLI11 PRIVATE mc_warn
 target_include_directories(mc_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
 
 # codec tools: begin
-if(EXISTS ${PROJECT_SOURCE_DIR}/format/container.h)
-# (enabled once format/container.h lands)
 add_executable(mcenc mcenc.cpp)
 target_link_libraries(mcenc PRIVATE mc_codec mc_matcher mc_tool_common mc_warnings
   nlohmann_json::nlohmann_json)
@@ -14,11 +12,13 @@ target_link_libraries(mcdec PRIVATE mc_codec mc_tool_common mc_warnings)
 add_executable(mcinfo mcinfo.cpp)
 target_link_libraries(mcinfo PRIVATE mc_codec mc_tool_common mc_warnings
   nlohmann_json::nlohmann_json)
-endif()
 # codec tools: end
 
 # mcmatch: begin
 # mcmatch: end
 
-# mccorpus: begin
+# mccorpus: begin (the generator library in ../corpus, and the tool that drives it)
+add_subdirectory(${PROJECT_SOURCE_DIR}/corpus ${PROJECT_BINARY_DIR}/corpus)
+add_executable(mccorpus mccorpus.cpp)
+target_link_libraries(mccorpus PRIVATE mc_corpus mc_warnings CLI11::CLI11 TBB::tbb)
 # mccorpus: end

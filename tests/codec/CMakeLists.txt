@@ -1,6 +1,8 @@
 # Tests of codec/ (see ../CMakeLists.txt for mc_add_test).
 mc_add_test(NAME mesh_test SOURCES mesh_test.cpp LIBS mc_codec)
 mc_add_test(NAME keyframe_codec_test SOURCES keyframe_codec_test.cpp LIBS mc_codec)
+mc_add_test(NAME encoder_test SOURCES encoder_test.cpp LIBS mc_codec)
+mc_add_test(NAME golden_test SOURCES golden_test.cpp LIBS mc_codec)
 # mesh-io: begin
 mc_add_test(NAME obj_io_test SOURCES obj_io_test.cpp LIBS mc_codec mc_format)
 mc_add_test(NAME ply_io_test SOURCES ply_io_test.cpp LIBS mc_codec mc_format)

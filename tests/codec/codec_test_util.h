@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <vector>
 #include <cmath>
 #include <string>
 
@@ -68,6 +69,16 @@ inline double draco_step(const Mesh& mesh, int bits) {
   double range = 0.0;
   for (int k = 0; k < 3; ++k) range = std::max(range, double(box.max[k]) - double(box.min[k]));
   return range / double((1u << bits) - 1u);
+}
+
+// The per-axis error bound of Draco's quantization: half a step, plus float rounding of the
+// dequantized coordinates (a few ulps of the largest coordinate).
+inline double quantization_bound(const Mesh& mesh, int bits) {
+  const Box3f box = bounding_box(mesh);
+  double magnitude = 0.0;
+  for (int k = 0; k < 3; ++k)
+    magnitude = std::max({magnitude, std::fabs(double(box.min[k])), std::fabs(double(box.max[k]))});
+  return 0.5 * draco_step(mesh, bits) + 4.0 * 1.1920929e-7 * magnitude;
 }
 
 }  // namespace mc::test

@@ -37,7 +37,7 @@ TEST(Encoder, RoundTripWithinHalfQuantizationStep) {
     ASSERT_TRUE(mesh.ok()) << mesh.status().to_string();
     EXPECT_EQ(mesh->vertex_count(), frames[i].vertex_count());
     EXPECT_EQ(mesh->triangle_count(), frames[i].triangle_count());
-    const double bound = 0.5 * test::draco_step(frames[i], 11) * (1 + 1e-4);
+    const double bound = test::quantization_bound(frames[i], 11);
     EXPECT_LE(test::max_vertex_offset(*mesh, frames[i]), bound) << "frame " << i;
     EXPECT_LE(test::max_vertex_offset(frames[i], *mesh), bound) << "frame " << i;
   }

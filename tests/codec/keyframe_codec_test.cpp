@@ -16,8 +16,7 @@ TEST(KeyframeCodec, RoundTripKeepsCountsAndQuantizationBound) {
     ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
     EXPECT_EQ(decoded->vertex_count(), mesh.vertex_count());
     EXPECT_EQ(decoded->triangle_count(), mesh.triangle_count());
-    // Draco dequantizes in float: allow float rounding of the step on top of the bound.
-    const double half_step = 0.5 * test::draco_step(mesh, qp) * (1 + 1e-4);
+    const double half_step = test::quantization_bound(mesh, qp);
     EXPECT_LE(test::max_vertex_offset(*decoded, mesh), half_step) << "qp " << qp;
     EXPECT_LE(test::max_vertex_offset(mesh, *decoded), half_step) << "qp " << qp;
   }
