@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libnanoflann-dev  # matcher/
   libtbb-dev             # parallel evaluation of candidate patches
   libcli11-dev           # command-line flags of the tools
+  libopenvdb-dev         # corpus/: iso-surface extraction (volumeToMesh) for mccorpus
   libgtest-dev           # tests
   clang libclang-rt-14-dev  # libFuzzer target (optional build)
 )
