@@ -12,3 +12,4 @@ mc_add_test(NAME gltf_io_test SOURCES gltf_io_test.cpp
 mc_add_test(NAME frame_source_test SOURCES frame_source_test.cpp LIBS mc_codec)
 mc_add_test(NAME mesh_io_test SOURCES mesh_io_test.cpp LIBS mc_codec mc_format)
 # mesh-io: end
+mc_add_test(NAME corpus_roundtrip_test SOURCES corpus_roundtrip_test.cpp LIBS mc_codec)

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <vector>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <unordered_map>
 
 #include "codec/mesh.h"
 
@@ -61,6 +63,35 @@ inline double max_vertex_offset(const Mesh& a, const Mesh& b) {
     worst = std::max(worst, best);
   }
   return worst;
+}
+
+// True when every vertex of `a` has a vertex of `b` within `bound` on every axis. A hash grid
+// of cell size `bound` keeps it linear, so it runs on whole real frames.
+inline bool every_vertex_near(const Mesh& a, const Mesh& b, double bound) {
+  if (b.positions.empty()) return a.positions.empty();
+  auto key = [&](const Vec3f& p, int dx, int dy, int dz) {
+    const auto c = [&](int k, int d) { return int64_t(std::floor(p[k] / bound)) + d; };
+    return (c(0, dx) * 73856093) ^ (c(1, dy) * 19349663) ^ (c(2, dz) * 83492791);
+  };
+  std::unordered_multimap<int64_t, uint32_t> grid;
+  grid.reserve(b.positions.size());
+  for (uint32_t i = 0; i < b.positions.size(); ++i) grid.emplace(key(b.positions[i], 0, 0, 0), i);
+  for (const Vec3f& p : a.positions) {
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz) {
+          auto [first, last] = grid.equal_range(key(p, dx, dy, dz));
+          for (auto it = first; it != last && !found; ++it) {
+            const Vec3f& q = b.positions[it->second];
+            found = std::fabs(double(p[0]) - q[0]) <= bound &&
+                    std::fabs(double(p[1]) - q[1]) <= bound &&
+                    std::fabs(double(p[2]) - q[2]) <= bound;
+          }
+        }
+    if (!found) return false;
+  }
+  return true;
 }
 
 // Draco's quantization step for `mesh` at `bits`: the largest box side over 2^bits - 1.
