@@ -5,6 +5,7 @@
 //
 // Usage: bench_mesh_io [--size-mb N] [--tmp DIR] [corpus_dir...]
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -82,6 +83,30 @@ void bench_corpus(const fs::path& dir) {
   std::printf("%-40s %3zu files %7.1f MB %9zu tris | read_obj_text %7.1f MB/s | draco::ObjDecoder %6.1f MB/s\n",
               dir.filename().string().c_str(), texts.size(), double(bytes) / 1e6, triangles,
               double(bytes) / 1e6 / ours, double(bytes) / 1e6 / draco);
+}
+
+// std::from_chars(float) alone on 9-digit decimals, to see whether it needs a fast path.
+void bench_from_chars() {
+  std::string text;
+  char buf[32];
+  constexpr int kCount = 4000000;
+  for (int i = 0; i < kCount; ++i) {
+    const int n = std::snprintf(buf, sizeof buf, "%.9f ", std::sin(i * 0.001) * 3.0);
+    text.append(buf, size_t(n));
+  }
+  double sum = 0;
+  const double t = best_of(3, [&] {
+    sum = 0;
+    const char* p = text.data();
+    const char* end = p + text.size();
+    while (p < end) {
+      float f = 0;
+      p = std::from_chars(p, end, f).ptr + 1;
+      sum += f;
+    }
+  });
+  std::printf("std::from_chars(float): %.1f M floats/s, %.1f MB/s (checksum %.3f)\n",
+              kCount / t / 1e6, double(text.size()) / 1e6 / t, sum);
 }
 
 // A wavy grid with 9-digit coordinates, about `target_mb` MB of OBJ text.
@@ -173,6 +198,7 @@ int main(int argc, char** argv) {
     }
   }
 #endif
+  bench_from_chars();
   for (const fs::path& d : dirs) bench_corpus(d);
   if (size_mb > 0) bench_generated(size_mb, tmp);
   return 0;

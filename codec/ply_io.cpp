@@ -260,7 +260,13 @@ Status PlyCursor::read_ascii(double* out) {
       (r.ptr < end && !(*r.ptr == ' ' || *r.ptr == '\t' || *r.ptr == '\r' || *r.ptr == '\n'))) {
     return io::bad_input_in(name_, where() + ": malformed number");
   }
-  if (r.ec == std::errc::result_out_of_range) *out = HUGE_VAL;  // rejected where it matters
+  if (r.ec == std::errc::result_out_of_range) {
+    // Underflow ("1e-400") reads as 0; overflow as infinity, rejected where it matters.
+    const std::string_view token(p, size_t(r.ptr - p));
+    const size_t e = token.find_first_of("eE");
+    *out = e != std::string_view::npos && e + 1 < token.size() && token[e + 1] == '-' ? 0.0
+                                                                                    : HUGE_VAL;
+  }
   pos_ += size_t(r.ptr - begin);
   return Status::ok_status();
 }

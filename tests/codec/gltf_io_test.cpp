@@ -228,6 +228,25 @@ TEST(GltfReader, AppliesNodeTransformsAndTriangulatesStripsAndFans) {
   EXPECT_EQ(report.skipped_lines, 1u);  // the LINES primitive
 }
 
+TEST(GltfReader, MeshesWithoutNodesAreReadUntransformed) {
+  test::TempDir dir;
+  write_transform_scene(dir);
+  StatusOr<std::vector<uint8_t>> good = fmt::read_file(dir.file("scene.gltf"));
+  ASSERT_TRUE(good.ok());
+  std::string text(good->begin(), good->end());
+  const size_t from = text.find(R"("scene": 0)");
+  const size_t to = text.find(R"("meshes")");
+  ASSERT_TRUE(from != std::string::npos && to != std::string::npos);
+  text.erase(from, to - from);  // no scene, no nodes
+  std::ofstream(dir.file("bare.gltf")) << text;
+  StatusOr<Mesh> m = read_mesh(dir.file("bare.gltf"));
+  ASSERT_TRUE(m.ok()) << m.status().to_string();
+  ASSERT_EQ(m->vertex_count(), 8u);
+  EXPECT_EQ(m->positions[3], (Vec3f{1, 1, 0}));
+  EXPECT_EQ(m->positions[5], (Vec3f{1, 0, 0}));
+  EXPECT_EQ(m->triangles[2], (Triangle{5, 7, 4}));  // no mirror, no flip
+}
+
 TEST(GltfReader, MalformedInputIsBadInput) {
   test::TempDir dir;
   write_transform_scene(dir);

@@ -105,6 +105,20 @@ TEST(PlyReader, ReadsAsciiWithCrlfAndSkipsExtras) {
   EXPECT_EQ(report.polygons_triangulated, 1u);
 }
 
+TEST(PlyReader, AsciiUnderflowReadsAsZeroAndOverflowIsRejected) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\n"
+                           "property double y\nproperty double z\nend_header\n";
+  StatusOr<Mesh> m = read(test::bytes_of(head + "1e-400 -2.5E-500 +3\n"));
+  ASSERT_TRUE(m.ok()) << m.status().to_string();
+  EXPECT_EQ(m->positions[0], (Vec3f{0, 0, 3}));
+  m = read(test::bytes_of(head + "1e400 0 0\n"));
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.status().message().find("non-finite"), std::string::npos);
+  m = read(test::bytes_of(head + "1e300 0 0\n"));  // finite double, not a finite float
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.status().message().find("vertex 0"), std::string::npos);
+}
+
 TEST(PlyReader, RejectsCountsBeyondTheData) {
   const std::string text =
       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
