@@ -116,6 +116,10 @@ class ContainerReader {
   // between frames (metadata, skippable chunks). Frame payloads are read by read_frame().
   static StatusOr<ContainerReader> open(std::unique_ptr<ByteSource> source,
                                         const Limits& limits = {});
+  // open() over a FileSource for `path` (reads only the parts it needs; kIoError when the
+  // file cannot be opened).
+  static StatusOr<ContainerReader> open_file(const std::string& path,
+                                             const Limits& limits = {});
 
   uint16_t format_minor() const { return format_minor_; }
   const SequenceHeader& header() const { return header_; }

@@ -392,6 +392,14 @@ StatusOr<ContainerReader> ContainerReader::open(std::unique_ptr<ByteSource> sour
   return reader;
 }
 
+StatusOr<ContainerReader> ContainerReader::open_file(const std::string& path,
+                                                     const Limits& limits) {
+  MC_ASSIGN_OR_RETURN(std::unique_ptr<FileSource> source, FileSource::open(path));
+  StatusOr<ContainerReader> reader = open(std::move(source), limits);
+  if (!reader.ok()) return reader.status().with_context(path);
+  return reader;
+}
+
 StatusOr<std::vector<uint8_t>> ContainerReader::read_frame(uint32_t index) {
   if (index >= frames_.size())
     return invalid_argument("frame " + std::to_string(index) + " out of range (" +

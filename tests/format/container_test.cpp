@@ -278,9 +278,7 @@ TEST(Container, FileRoundTrip) {
     return sink.take();
   }());
 
-  auto source = FileSource::open(path);
-  ASSERT_TRUE(source.ok());
-  auto r = ContainerReader::open(std::move(*source));
+  auto r = ContainerReader::open_file(path);
   ASSERT_TRUE(r.ok()) << r.status().to_string();
   EXPECT_EQ(r->header().frame_count, 5u);
   EXPECT_EQ(*r->metadata(), R"({"file":true})");
@@ -289,6 +287,20 @@ TEST(Container, FileRoundTrip) {
     ASSERT_TRUE(p.ok()) << p.status().to_string();
     EXPECT_EQ(*p, payload_for(i, 3000));
   }
+  std::filesystem::remove(path);
+  EXPECT_EQ(ContainerReader::open_file(path).status().code(), StatusCode::kIoError);
+}
+
+TEST(Container, FileErrorsNameTheFile) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("mc_container_bad_" + std::to_string(::getpid()) + ".mcs"))
+                               .string();
+  std::vector<uint8_t> bytes = write_stream({});
+  bytes.pop_back();
+  ASSERT_TRUE(write_file_atomic(path, bytes).ok());
+  auto r = ContainerReader::open_file(path);
+  EXPECT_EQ(r.status().code(), StatusCode::kCorruptStream);
+  EXPECT_EQ(r.status().message().rfind(path, 0), 0u) << r.status().to_string();
   std::filesystem::remove(path);
 }
 
