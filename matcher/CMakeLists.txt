@@ -7,6 +7,10 @@ add_library(mc_matcher
   preprocess.cpp
   # preprocess: end
   # matcher-I (thesis ch. 3): begin
+  voxelize.cpp
+  gabor_descriptors.cpp
+  curvature.cpp
+  seed_points.cpp
   # matcher-I: end
   # matcher-II (thesis ch. 4): begin
   patch_extract.cpp

@@ -9,3 +9,8 @@ mc_add_test(NAME patch_error_test SOURCES patch_error_test.cpp LIBS mc_matcher)
 mc_add_test(NAME pair_validate_test SOURCES pair_validate_test.cpp LIBS mc_matcher)
 mc_add_test(NAME patch_extract_test SOURCES patch_extract_test.cpp LIBS mc_matcher)
 mc_add_test(NAME icp_test SOURCES icp_test.cpp LIBS mc_matcher)
+# matcher-I: begin
+mc_add_test(NAME voxelize_test SOURCES voxelize_test.cpp LIBS mc_matcher)
+mc_add_test(NAME gabor_descriptors_test SOURCES gabor_descriptors_test.cpp LIBS mc_matcher)
+mc_add_test(NAME curvature_test SOURCES curvature_test.cpp LIBS mc_matcher)
+# matcher-I: end

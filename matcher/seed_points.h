@@ -1,0 +1,73 @@
+// Seed point pairs: thesis §3.3 (with Figs. 3.6-3.8), driven by §3.1 (voxelize.h), §3.2
+// (gabor_descriptors.h) and the curvature criterion of eqs. 3.18-3.22 (curvature.h).
+//
+// Both meshes are voxelized with one voxel size (the longest side of the two bounding boxes
+// together over VoxelizeOptions::coarse_cells) so that their descriptors compare. Each grid is
+// split into regions x regions x regions local regions relative to its own bounding box
+// (ch. 6: 1/4 of the grid per axis). Every shell voxel is tied to the closest point of the
+// surface to its centre (triangle + barycentrics, the improvement §4.1 suggests over the
+// closest vertex, which is reported too) and to the Gaussian curvature there. In each region,
+// among the source and target shell voxels whose |K| >= K_min, the pair with the lowest
+// E_{k,l} (eq. 3.17) is the region's seed pair; regions without curved voxels on both sides
+// give none, so flat regions never seed (Figs. 3.7-3.8).
+//
+// Deterministic: the two meshes are processed on separate threads, each independently; ties
+// are broken by the lowest voxel indices.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "base/status.h"
+#include "matcher/curvature.h"
+#include "matcher/gabor_descriptors.h"
+#include "matcher/surface.h"
+#include "matcher/voxelize.h"
+
+namespace mc::match {
+
+struct SeedOptions {
+  VoxelizeOptions voxelize;    // voxel_size 0: longest side of both boxes / coarse_cells
+  GaborOptions gabor;
+  CurvatureOptions curvature;  // length_unit is replaced by the pair's box diagonal
+  int regions = 4;             // local regions per axis (ch. 6: 1/4 of the grid per axis)
+  double min_curvature = 1.0;  // K_min (ch. 6) applied to K · D², D the pair's box diagonal
+  int threads = 2;             // 1: both meshes on the calling thread; >= 2: one each
+};
+
+// The closest surface point to a shell voxel's centre.
+struct VoxelAnchor {
+  SurfacePoint point;
+  Vec3 position = Vec3::Zero();
+  uint32_t vertex = 0;        // closest vertex among the candidate triangles' corners
+  double distance = 0.0;      // from the voxel centre to `position`
+};
+
+struct SeedPair {
+  uint32_t source_voxel = 0, target_voxel = 0;  // grid indices in the two grids
+  VoxelAnchor source, target;
+  double distance = 0.0;                  // E_{k,l} (eq. 3.17)
+  double source_curvature = 0.0;          // K · D² at the source point
+  double target_curvature = 0.0;          // K · D² at the target point
+  int region = 0;                         // x + regions * (y + regions * z)
+};
+
+struct SeedResult {
+  std::vector<SeedPair> seeds;            // ordered by region
+  VoxelGrid source_grid, target_grid;
+  Descriptors source_descriptors, target_descriptors;  // of the grids' shells
+  double curvature_unit = 0.0;            // D: curvatures are K · D²
+};
+
+// Closest point of `s` to the centre of shell voxel `shell_index` of `g`, found among the
+// triangles through that voxel and its 26 neighbours (which contain every point within
+// √3/2 voxels of the centre, so the answer is exact).
+VoxelAnchor anchor_shell_voxel(const Surface& s, const VoxelGrid& g, size_t shell_index);
+
+// Local region (x + regions * (y + regions * z)) of voxel `v`, relative to the grid's box.
+int voxel_region(const VoxelGrid& g, size_t v, int regions);
+
+StatusOr<SeedResult> find_seeds(const Surface& source, const Surface& target,
+                                const SeedOptions& options = {});
+
+}  // namespace mc::match
