@@ -9,3 +9,11 @@ add_executable(bench_mesh_io bench_mesh_io.cpp)
 target_link_libraries(bench_mesh_io PRIVATE mc_codec mc_format mc_warnings draco::draco)
 target_compile_definitions(bench_mesh_io PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
 # mesh-io: end
+
+# preprocess: begin (bench_preprocess: preprocess, patch extraction and ICP speed)
+if(MC_BUILD_MATCHER)
+  add_executable(bench_preprocess bench_preprocess.cpp)
+  target_link_libraries(bench_preprocess PRIVATE mc_matcher mc_codec mc_warnings)
+  target_compile_definitions(bench_preprocess PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
+endif()
+# preprocess: end

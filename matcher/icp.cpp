@@ -87,8 +87,14 @@ class Target {
     double d2[32];
     const size_t n = tree_.knnSearch(p.data(), size_t(std::clamp(k, 1, 32)), idx, d2);
     Hit best;
+    uint32_t seen[64];
+    size_t seen_count = 0;
     for (size_t i = 0; i < n; ++i)
-      for (uint32_t t : vt_.of(idx[i])) consider(p, t, best);
+      for (uint32_t t : vt_.of(idx[i])) {
+        if (std::find(seen, seen + seen_count, t) != seen + seen_count) continue;
+        if (seen_count < 64) seen[seen_count++] = t;
+        consider(p, t, best);
+      }
     return best;
   }
   const Vec3& normal(uint32_t t) const { return normals_[t]; }
@@ -218,21 +224,37 @@ Status check_inputs(const Surface& source, const Surface& target, const IcpConst
   return Status::ok_status();
 }
 
-double outlier_floor(const Surface& source, const IcpOptions& opt) {
-  return opt.min_outlier_distance > 0 ? opt.min_outlier_distance
-                                      : 1e-4 * diagonal(source.positions);
+// The source side: vertex positions and normals, optionally every `stride`-th vertex only
+// (the coarse candidate pass samples the source, after Rusinkiewicz & Levoy 2001).
+struct Source {
+  std::vector<Vec3> points;
+  std::vector<Vec3> normals;
+  double floor = 0.0;      // outlier distance floor
+  double tolerance = 0.0;  // convergence motion
+};
+
+Source make_source(const Surface& s, const IcpOptions& opt, size_t stride) {
+  Source src;
+  const std::vector<Vec3> normals = vertex_normals(s);
+  for (size_t i = 0; i < s.vertex_count(); i += stride) {
+    src.points.push_back(s.positions[i]);
+    src.normals.push_back(normals[i]);
+  }
+  const double diag = diagonal(s.positions);
+  src.floor = opt.min_outlier_distance > 0 ? opt.min_outlier_distance : 1e-4 * diag;
+  src.tolerance = opt.convergence * std::max(diag, 1e-300);
+  return src;
 }
 
-// RMS and inliers of the final transform.
-void measure(const Surface& source, const Target& target, const IcpOptions& opt, IcpResult& r) {
-  const std::vector<Vec3> normals = vertex_normals(source);
-  std::vector<Vec3> moved(source.vertex_count());
-  for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.transform.apply(source.positions[i]);
-  const std::vector<Pair> pairs = pair_points(moved, normals, r.transform.rotation, target, opt,
-                                               outlier_floor(source, opt));
+// Pairs the source under r.transform; fills inliers and RMS. Empty when too few inliers.
+std::vector<Pair> pair_and_measure(const Source& src, const Target& target, const IcpOptions& opt,
+                                   std::vector<Vec3>& moved, IcpResult& r) {
+  for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.transform.apply(src.points[i]);
+  std::vector<Pair> pairs =
+      pair_points(moved, src.normals, r.transform.rotation, target, opt, src.floor);
   r.inliers = pairs.size();
   r.inlier_fraction = double(pairs.size()) / double(moved.size());
-  if (pairs.empty()) return;
+  if (pairs.size() < 6 || r.inlier_fraction < opt.min_inlier_fraction) return {};
   double plane = 0, point = 0;
   for (const Pair& x : pairs) {
     plane += std::pow((x.p - x.q).dot(x.n), 2);
@@ -240,33 +262,17 @@ void measure(const Surface& source, const Target& target, const IcpOptions& opt,
   }
   r.rms = std::sqrt(plane / double(pairs.size()));
   r.rms_point = std::sqrt(point / double(pairs.size()));
-  if (r.inlier_fraction < opt.min_inlier_fraction) r.converged = false;
+  return pairs;
 }
 
-IcpResult run_icp(const Surface& source, const Target& target, const RigidTransform& initial,
+IcpResult run_icp(const Source& src, const Target& target, const RigidTransform& initial,
                   const IcpOptions& opt, const IcpConstraint* c) {
-  const std::vector<Vec3> normals = vertex_normals(source);
-  const double tolerance = opt.convergence * std::max(diagonal(source.positions), 1e-300);
   IcpResult r;
   r.transform = initial;
-  std::vector<Vec3> moved(source.vertex_count());
+  std::vector<Vec3> moved(src.points.size());
   for (r.iterations = 0; r.iterations < opt.max_iterations; ++r.iterations) {
-    for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.transform.apply(source.positions[i]);
-    const std::vector<Pair> pairs = pair_points(moved, normals, r.transform.rotation, target, opt,
-                                               outlier_floor(source, opt));
-    r.inliers = pairs.size();
-    r.inlier_fraction = double(pairs.size()) / double(moved.size());
-    if (pairs.size() < 6 || r.inlier_fraction < opt.min_inlier_fraction) {
-      r.converged = false;
-      break;
-    }
-    double plane = 0, point = 0;
-    for (const Pair& x : pairs) {
-      plane += std::pow((x.p - x.q).dot(x.n), 2);
-      point += x.distance * x.distance;
-    }
-    r.rms = std::sqrt(plane / double(pairs.size()));
-    r.rms_point = std::sqrt(point / double(pairs.size()));
+    const std::vector<Pair> pairs = pair_and_measure(src, target, opt, moved, r);
+    if (pairs.empty()) break;
     Mat6 A;
     Vec6 b;
     accumulate(pairs, c, r.transform, A, b);
@@ -274,13 +280,14 @@ IcpResult run_icp(const Surface& source, const Target& target, const RigidTransf
     double motion = 0;
     for (const Vec3& p : moved) motion = std::max(motion, (step.apply(p) - p).norm());
     r.transform = step * r.transform;
-    if (motion <= tolerance) {
+    if (motion <= src.tolerance) {
       r.converged = true;
       ++r.iterations;
       break;
     }
   }
-  measure(source, target, opt, r);
+  // Report the RMS and inliers of the final transform.
+  if (pair_and_measure(src, target, opt, moved, r).empty()) r.converged = false;
   return r;
 }
 
@@ -290,7 +297,7 @@ StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
   MC_RETURN_IF_ERROR(check_inputs(source, target, c));
   try {
     const Target t(target);
-    IcpResult r = run_icp(source, t, initial, opt, c);
+    IcpResult r = run_icp(make_source(source, opt, 1), t, initial, opt, c);
     if (!r.transform.rotation.allFinite() || !r.transform.translation.allFinite())
       return internal_error("icp: non-finite transform");
     return r;
@@ -389,16 +396,19 @@ std::vector<RigidTransform> seed_alignments(const Patch& source, const Patch& ta
 StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
                                    const IcpOptions& options, const IcpConstraint* constraint) {
   MC_RETURN_IF_ERROR(check_inputs(source.mesh, target.mesh, constraint));
-  // Coarse pass over every candidate, then the best one runs to convergence. Score: the
-  // point RMS divided by the inlier fraction, so a candidate cannot win by rejecting pairs.
+  // Coarse pass over every candidate on about 100 source vertices, then the best one runs to
+  // convergence on all of them. Score: the point RMS divided by the inlier fraction, so a
+  // candidate cannot win by rejecting pairs.
   IcpOptions coarse = options;
   coarse.max_iterations = std::min(options.max_iterations, 8);
   try {
     const Target t(target.mesh);
+    const size_t stride = std::max<size_t>(1, source.mesh.vertex_count() / 100);
+    const Source sampled = make_source(source.mesh, coarse, stride);
     double best_score = INFINITY;
     RigidTransform best = seed_alignments(source, target).front();
     for (const RigidTransform& start : seed_alignments(source, target)) {
-      const IcpResult r = run_icp(source.mesh, t, start, coarse, constraint);
+      const IcpResult r = run_icp(sampled, t, start, coarse, constraint);
       if (r.inliers == 0) continue;
       const double score = r.rms_point / r.inlier_fraction;
       if (score < best_score) {
@@ -406,7 +416,7 @@ StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
         best = r.transform;
       }
     }
-    IcpResult r = run_icp(source.mesh, t, best, options, constraint);
+    IcpResult r = run_icp(make_source(source.mesh, options, 1), t, best, options, constraint);
     if (!r.transform.rotation.allFinite() || !r.transform.translation.allFinite())
       return internal_error("icp: non-finite transform");
     return r;

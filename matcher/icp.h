@@ -60,7 +60,7 @@ struct IcpOptions {
                                       // source patch's bounding-box diagonal)
   double max_normal_angle_deg = 75.0;
   bool reject_target_boundary = true;
-  int nearest_vertices = 8;           // target vertices whose triangles are searched
+  int nearest_vertices = 4;           // target vertices whose triangles are searched
   double min_inlier_fraction = 0.2;   // fewer inliers: the result is not converged
 };
 

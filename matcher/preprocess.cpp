@@ -27,23 +27,26 @@ class KeyMap {
   explicit KeyMap(size_t expected) {
     size_t cap = 16;
     while (cap < 2 * expected) cap *= 2;
-    keys_.resize(cap);
-    values_.assign(cap, kNoVertex);
+    slots_.resize(cap);
     mask_ = cap - 1;
   }
   // The value already stored for `key`, or `value` after inserting it.
   uint32_t find_or_insert(const Key& key, uint32_t value) {
     for (size_t i = hash(key) & mask_;; i = (i + 1) & mask_) {
-      if (values_[i] == kNoVertex) {
-        keys_[i] = key;
-        values_[i] = value;
+      Slot& s = slots_[i];
+      if (s.value == kNoVertex) {
+        s = {key, value};
         return value;
       }
-      if (keys_[i] == key) return values_[i];
+      if (s.key[0] == key[0] && s.key[1] == key[1] && s.key[2] == key[2]) return s.value;
     }
   }
 
  private:
+  struct Slot {
+    Key key;
+    uint32_t value = kNoVertex;
+  };
   static size_t hash(const Key& k) {
     uint64_t h = (uint64_t(k[0]) << 32 | k[1]) * 0x9E3779B97F4A7C15ull;
     h ^= (h >> 29) + uint64_t(k[2]) * 0xBF58476D1CE4E5B9ull;
@@ -51,8 +54,7 @@ class KeyMap {
     h *= 0x94D049BB133111EBull;
     return size_t(h ^ (h >> 32));
   }
-  std::vector<Key> keys_;
-  std::vector<uint32_t> values_;
+  std::vector<Slot> slots_;
   size_t mask_ = 0;
 };
 
@@ -105,12 +107,21 @@ bool finite(const std::array<float, 3>& p) {
   return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
 }
 
+// Exact: a double-precision cross product decides when it is clearly non-zero (its rounding
+// error is far below the threshold); only near-zero cases go to CGAL's exact predicate.
 bool zero_area(std::span<const std::array<float, 3>> positions, const Tri& t) {
-  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-  auto pt = [&](uint32_t v) {
-    return K::Point_3(positions[v][0], positions[v][1], positions[v][2]);
+  const auto& a = positions[t[0]];
+  const auto& b = positions[t[1]];
+  const auto& c = positions[t[2]];
+  auto diff = [](const std::array<float, 3>& p, const std::array<float, 3>& q) {
+    return Vec3(double(p[0]) - q[0], double(p[1]) - q[1], double(p[2]) - q[2]);
   };
-  return CGAL::collinear(pt(t[0]), pt(t[1]), pt(t[2]));
+  const Vec3 ab = diff(b, a), ac = diff(c, a);
+  const double bound = 1e-12 * ab.cwiseAbs().maxCoeff() * ac.cwiseAbs().maxCoeff();
+  if (ab.cross(ac).cwiseAbs().maxCoeff() > bound) return false;
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  auto pt = [&](const std::array<float, 3>& p) { return K::Point_3(p[0], p[1], p[2]); };
+  return CGAL::collinear(pt(a), pt(b), pt(c));
 }
 
 struct Kept {
