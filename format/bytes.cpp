@@ -195,6 +195,11 @@ StatusOr<uint32_t> ByteReader::read_varint32() {
   return uint32_t(v);
 }
 
+StatusOr<int64_t> ByteReader::read_svarint() {
+  MC_ASSIGN_OR_RETURN(const uint64_t v, read_varint());
+  return zigzag_decode(v);
+}
+
 StatusOr<std::span<const uint8_t>> ByteReader::read_bytes(uint64_t n) {
   if (n > remaining()) return truncated("byte string", n);
   std::span<const uint8_t> out = bytes_.subspan(pos_, size_t(n));

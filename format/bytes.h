@@ -24,6 +24,15 @@ inline constexpr size_t kMaxVarint64Bytes = 10;
 // Number of bytes the LEB128 encoding of `value` takes (1 to 10).
 size_t varint_size(uint64_t value);
 
+// ZigZag mapping of signed to unsigned integers (0, -1, 1, -2, ... -> 0, 1, 2, 3, ...), so that
+// small negative values get short varints (as in Protocol Buffers' sint64).
+constexpr uint64_t zigzag_encode(int64_t value) {
+  return (uint64_t(value) << 1) ^ (value < 0 ? ~uint64_t(0) : 0);
+}
+constexpr int64_t zigzag_decode(uint64_t value) {
+  return int64_t(value >> 1) ^ -int64_t(value & 1);
+}
+
 // Stores and loads little-endian integers at `p` (no bounds check: the caller owns the size).
 void store_le16(uint8_t* p, uint16_t value);
 void store_le32(uint8_t* p, uint32_t value);
@@ -49,6 +58,8 @@ class ByteWriter {
   void put_f32(float value);  // IEEE-754 binary32, little-endian
   // Canonical (shortest) unsigned LEB128.
   void put_varint(uint64_t value);
+  // ZigZag, then varint.
+  void put_svarint(int64_t value) { put_varint(zigzag_encode(value)); }
   void put_bytes(std::span<const uint8_t> bytes);
   void put_bytes(std::string_view bytes);
 
@@ -81,6 +92,8 @@ class ByteReader {
   StatusOr<uint64_t> read_varint();
   // As read_varint(), and the value must fit 32 bits.
   StatusOr<uint32_t> read_varint32();
+  // A ZigZag varint (see put_svarint).
+  StatusOr<int64_t> read_svarint();
   // A view of the next `n` bytes (valid while the underlying bytes are).
   StatusOr<std::span<const uint8_t>> read_bytes(uint64_t n);
   Status skip(uint64_t n);

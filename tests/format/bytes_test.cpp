@@ -96,6 +96,26 @@ TEST(Bytes, Varint32RejectsValuesAbove32Bits) {
   EXPECT_NE(v.status().message().find("32 bits"), std::string::npos);
 }
 
+TEST(Bytes, SignedVarintsUseZigZag) {
+  EXPECT_EQ(zigzag_encode(0), 0u);
+  EXPECT_EQ(zigzag_encode(-1), 1u);
+  EXPECT_EQ(zigzag_encode(1), 2u);
+  EXPECT_EQ(zigzag_encode(-2), 3u);
+  EXPECT_EQ(zigzag_encode(INT64_MAX), UINT64_MAX - 1);
+  EXPECT_EQ(zigzag_encode(INT64_MIN), UINT64_MAX);
+  const int64_t values[] = {0, -1, 1, -64, 63, -65, 1000000, INT64_MIN, INT64_MAX};
+  ByteWriter w;
+  for (int64_t v : values) w.put_svarint(v);
+  EXPECT_EQ(w.bytes()[1], 0x01);  // -1 takes one byte
+  ByteReader r(w.bytes());
+  for (int64_t v : values) {
+    auto got = r.read_svarint();
+    ASSERT_TRUE(got.ok()) << got.status().to_string();
+    EXPECT_EQ(*got, v);
+  }
+  EXPECT_TRUE(r.at_end());
+}
+
 TEST(Bytes, ReadsPastTheEndFailWithTheOffset) {
   const std::vector<uint8_t> bytes = {1, 2, 3};
   ByteReader r(bytes, 100);
