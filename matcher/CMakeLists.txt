@@ -2,6 +2,7 @@
 # returns plain data; includes nothing of codec/ or format/. Links Eigen, CGAL, nanoflann.
 add_library(mc_matcher
   surface.cpp
+  surface_distance.cpp  # corpus/bench: exact surface distances (mcbench, tests)
   # preprocess (thesis ch. 2): begin
   manifold.cpp
   preprocess.cpp

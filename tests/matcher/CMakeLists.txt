@@ -1,5 +1,6 @@
 # Tests of matcher/ (see ../CMakeLists.txt for mc_add_test).
 mc_add_test(NAME surface_test SOURCES surface_test.cpp LIBS mc_matcher)
+mc_add_test(NAME surface_distance_test SOURCES surface_distance_test.cpp LIBS mc_matcher)
 mc_add_test(NAME manifold_test SOURCES manifold_test.cpp LIBS mc_matcher)
 mc_add_test(NAME preprocess_test SOURCES preprocess_test.cpp LIBS mc_matcher)
 mc_add_test(NAME parameterize_test SOURCES parameterize_test.cpp LIBS mc_matcher)

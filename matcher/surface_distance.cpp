@@ -1,0 +1,234 @@
+// Surface-to-surface distances (see surface_distance.h): exact point-to-triangle distances
+// with a CGAL AABB tree (Alliez, Tayeb and Wormser, "3D fast intersection and distance
+// computation", CGAL manual), nearest cloud points with a nanoflann k-d tree, and
+// area-weighted samples drawn by the square-root warp of Osada, Funkhouser, Chazelle and
+// Dobkin, "Shape distributions" (ACM TOG 2002, eq. 1).
+#include "matcher/surface_distance.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace mc::match {
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using CgalPoint = Kernel::Point_3;
+using CgalTriangle = Kernel::Triangle_3;
+using TriangleIterator = std::vector<CgalTriangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+// splitmix64 (Steele, Lea and Flood, OOPSLA 2014): the same samples on every platform.
+class SplitMix {
+ public:
+  explicit SplitMix(uint64_t seed) : state_(seed) {}
+  double uniform() {
+    uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return double((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  uint64_t state_;
+};
+
+CgalPoint to_cgal(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
+
+// The vertices and samples of a surface as a nanoflann dataset.
+struct Cloud {
+  const std::vector<Vec3>* points = nullptr;
+  size_t kdtree_get_point_count() const { return points->size(); }
+  double kdtree_get_pt(size_t i, size_t dim) const { return (*points)[i][Eigen::Index(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
+                                        uint32_t>;
+
+Status check_surface(const Surface& s) {
+  if (s.triangles.empty()) return invalid_argument("surface distance: surface has no triangle");
+  for (const Vec3& p : s.positions)
+    if (!p.allFinite()) return invalid_argument("surface distance: non-finite position");
+  for (const Tri& t : s.triangles)
+    for (uint32_t i : t)
+      if (i >= s.positions.size())
+        return invalid_argument("surface distance: triangle index out of range");
+  return Status();
+}
+
+}  // namespace
+
+struct SurfaceIndex::Impl {
+  std::vector<CgalTriangle> triangles;  // non-degenerate triangles, in the tree
+  Tree tree;
+  std::vector<Vec3> points;   // used vertices first, then samples
+  std::vector<Vec3> normals;  // unit normal per point (zero for a vertex without one)
+  uint64_t vertices = 0;
+  double area = 0;
+  Cloud cloud;
+  std::unique_ptr<KdTree> kd_tree;
+};
+
+namespace {
+
+void add_used_vertices(const Surface& s, SurfaceIndex::Impl& impl) {
+  std::vector<uint8_t> used(s.positions.size(), 0);
+  for (const Tri& t : s.triangles)
+    for (uint32_t i : t) used[i] = 1;
+  const std::vector<Vec3> normals = vertex_normals(s);
+  for (size_t i = 0; i < s.positions.size(); ++i) {
+    if (!used[i]) continue;
+    impl.points.push_back(s.positions[i]);
+    impl.normals.push_back(normals[i]);
+  }
+  impl.vertices = impl.points.size();
+}
+
+// Triangles with area go into the tree; samples are drawn in proportion to area.
+void add_triangles_and_samples(const Surface& s, uint32_t samples, uint64_t seed,
+                               SurfaceIndex::Impl& impl) {
+  std::vector<uint32_t> kept;
+  std::vector<double> cumulative;
+  for (uint32_t t = 0; t < s.triangle_count(); ++t) {
+    const double a = s.triangle_area(t);
+    if (!(a > 0)) continue;
+    impl.triangles.emplace_back(to_cgal(s.corner(t, 0)), to_cgal(s.corner(t, 1)),
+                                to_cgal(s.corner(t, 2)));
+    impl.area += a;
+    kept.push_back(t);
+    cumulative.push_back(impl.area);
+  }
+  if (kept.empty()) return;
+  SplitMix rng(seed);
+  for (uint32_t k = 0; k < samples; ++k) {
+    const double r = rng.uniform() * impl.area;
+    size_t j = size_t(std::upper_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
+    j = std::min(j, kept.size() - 1);
+    const uint32_t t = kept[j];
+    const double s1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
+    impl.points.push_back((1 - s1) * s.corner(t, 0) + s1 * (1 - r2) * s.corner(t, 1) +
+                          s1 * r2 * s.corner(t, 2));
+    impl.normals.push_back(s.triangle_cross(t).normalized());
+  }
+}
+
+struct Partial {
+  double vertex_max = 0, sample_max = 0, d1 = 0, d2 = 0;
+  double sum[2] = {0, 0}, sq[2] = {0, 0};  // [0] vertices, [1] samples
+};
+
+// Distances from every point of `from` to the surface and the cloud of `to`.
+OneSidedDistance one_sided(const SurfaceIndex::Impl& from, const SurfaceIndex::Impl& to) {
+  Partial p;
+  for (size_t i = 0; i < from.points.size(); ++i) {
+    const Vec3& q = from.points[i];
+    const double d = std::sqrt(to.tree.squared_distance(to_cgal(q)));
+    const int is_sample = i < from.vertices ? 0 : 1;
+    double& m = is_sample ? p.sample_max : p.vertex_max;
+    m = std::max(m, d);
+    p.sum[is_sample] += d;
+    p.sq[is_sample] += d * d;
+    uint32_t nearest = 0;
+    double d1 = 0;
+    to.kd_tree->knnSearch(q.data(), 1, &nearest, &d1);
+    const double along = (q - to.points[nearest]).dot(to.normals[nearest]);
+    p.d1 += d1;
+    p.d2 += to.normals[nearest].squaredNorm() > 0 ? along * along : d1;
+  }
+  OneSidedDistance out;
+  out.vertex_max = p.vertex_max;
+  out.sample_max = p.sample_max;
+  // Without samples the mean and RMS fall back to the vertices.
+  const size_t samples = from.points.size() - from.vertices;
+  const int set = samples > 0 ? 1 : 0;
+  const double count = double(samples > 0 ? samples : from.vertices);
+  out.sample_mean = p.sum[set] / count;
+  out.sample_rms = std::sqrt(p.sq[set] / count);
+  out.d1_mse = p.d1 / double(from.points.size());
+  out.d2_mse = p.d2 / double(from.points.size());
+  return out;
+}
+
+double psnr(double peak, double mse) {
+  if (mse <= 0) return std::numeric_limits<double>::infinity();
+  return 10.0 * std::log10(peak * peak / mse);
+}
+
+}  // namespace
+
+SurfaceIndex::SurfaceIndex(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SurfaceIndex::SurfaceIndex(SurfaceIndex&&) noexcept = default;
+SurfaceIndex& SurfaceIndex::operator=(SurfaceIndex&&) noexcept = default;
+SurfaceIndex::~SurfaceIndex() = default;
+
+uint64_t SurfaceIndex::vertex_count() const { return impl_->vertices; }
+uint64_t SurfaceIndex::sample_count() const { return impl_->points.size() - impl_->vertices; }
+double SurfaceIndex::area() const { return impl_->area; }
+
+StatusOr<SurfaceIndex> SurfaceIndex::build(const Surface& surface, const SamplingOptions& options) {
+  MC_RETURN_IF_ERROR(check_surface(surface));
+  if (options.samples > kMaxDistanceSamples)
+    return invalid_argument("surface distance: more than " + std::to_string(kMaxDistanceSamples) +
+                            " samples");
+  try {
+    auto impl = std::make_unique<Impl>();
+    add_used_vertices(surface, *impl);
+    add_triangles_and_samples(surface, options.samples, options.seed, *impl);
+    if (impl->triangles.empty())
+      return invalid_argument("surface distance: every triangle has zero area");
+    impl->tree.insert(impl->triangles.begin(), impl->triangles.end());
+    impl->tree.build();
+    impl->tree.accelerate_distance_queries();
+    impl->cloud.points = &impl->points;
+    impl->kd_tree = std::make_unique<KdTree>(3, impl->cloud,
+                                             nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    return SurfaceIndex(std::move(impl));
+  } catch (const std::exception& e) {
+    return internal_error(std::string("surface distance: ") + e.what());
+  }
+}
+
+StatusOr<SurfaceDistance> surface_distance(const SurfaceIndex& a, const SurfaceIndex& b,
+                                           double peak) {
+  if (!(peak > 0) || !std::isfinite(peak))
+    return invalid_argument("surface distance: the PSNR peak must be positive and finite");
+  try {
+    SurfaceDistance d;
+    d.a_to_b = one_sided(*a.impl_, *b.impl_);
+    d.b_to_a = one_sided(*b.impl_, *a.impl_);
+    d.hausdorff = std::max(d.a_to_b.max(), d.b_to_a.max());
+    d.rms = std::max(d.a_to_b.sample_rms, d.b_to_a.sample_rms);
+    d.peak = peak;
+    d.d1_psnr = psnr(peak, std::max(d.a_to_b.d1_mse, d.b_to_a.d1_mse));
+    d.d2_psnr = psnr(peak, std::max(d.a_to_b.d2_mse, d.b_to_a.d2_mse));
+    return d;
+  } catch (const std::exception& e) {
+    return internal_error(std::string("surface distance: ") + e.what());
+  }
+}
+
+StatusOr<SurfaceDistance> surface_distance(const Surface& a, const Surface& b, double peak,
+                                           const SamplingOptions& options) {
+  MC_ASSIGN_OR_RETURN(SurfaceIndex ia, SurfaceIndex::build(a, options));
+  SamplingOptions other = options;
+  other.seed = options.seed + 1;  // independent samples on the second surface
+  MC_ASSIGN_OR_RETURN(SurfaceIndex ib, SurfaceIndex::build(b, other));
+  return surface_distance(ia, ib, peak);
+}
+
+}  // namespace mc::match

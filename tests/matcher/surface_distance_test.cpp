@@ -1,0 +1,132 @@
+// Tests of matcher/surface_distance: exact distances on shapes with known answers (parallel
+// planes, concentric spheres, nested squares), symmetry of the two directions, PSNR from the
+// MSEs, determinism of the samples, and rejection of bad input.
+#include "matcher/surface_distance.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tests/matcher/test_meshes.h"
+
+namespace mc::match {
+namespace {
+
+// The square [0, size]^2 at height z, split into n x n cells of two triangles, facing +z.
+Surface grid_square(double size, int n, double z) {
+  Surface s;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) s.positions.push_back({size * i / n, size * j / n, z});
+  auto id = [n](int i, int j) { return uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
+TEST(SurfaceDistance, SurfaceAgainstItselfIsZero) {
+  StatusOr<SurfaceIndex> a = SurfaceIndex::build(test::uv_sphere(1.0, 16, 32));
+  ASSERT_TRUE(a.ok()) << a.status().to_string();
+  StatusOr<SurfaceDistance> d = surface_distance(*a, *a, 2.0);
+  ASSERT_TRUE(d.ok());
+  EXPECT_NEAR(d->hausdorff, 0.0, 1e-12);
+  EXPECT_NEAR(d->rms, 0.0, 1e-12);
+  EXPECT_EQ(d->d1_psnr, std::numeric_limits<double>::infinity());
+}
+
+TEST(SurfaceDistance, ParallelPlanesAreTheirOffsetApart) {
+  const Surface a = grid_square(1.0, 8, 0.0), b = grid_square(1.0, 5, 0.01);
+  StatusOr<SurfaceDistance> d = surface_distance(a, b, 1.0);
+  ASSERT_TRUE(d.ok()) << d.status().to_string();
+  EXPECT_NEAR(d->hausdorff, 0.01, 1e-12);
+  EXPECT_NEAR(d->rms, 0.01, 1e-12);
+  EXPECT_NEAR(d->a_to_b.sample_mean, 0.01, 1e-12);
+  EXPECT_NEAR(d->b_to_a.vertex_max, 0.01, 1e-12);
+  // Point-to-plane error sees only the offset along the normal; point-to-point adds the
+  // spacing of the other cloud.
+  EXPECT_NEAR(d->a_to_b.d2_mse, 1e-4, 1e-10);
+  EXPECT_GE(d->a_to_b.d1_mse, d->a_to_b.d2_mse);
+  EXPECT_NEAR(d->d2_psnr, 10 * std::log10(1.0 / 1e-4), 1e-6);
+  EXPECT_GE(d->d2_psnr, d->d1_psnr);
+}
+
+TEST(SurfaceDistance, ConcentricSpheres) {
+  const Surface a = test::uv_sphere(1.0, 64, 128), b = test::uv_sphere(1.1, 48, 96);
+  StatusOr<SurfaceDistance> d = surface_distance(a, b, 2.2);
+  ASSERT_TRUE(d.ok());
+  // Chords of the tessellations cut inside the spheres by at most r (1 - cos(pi / rings)).
+  EXPECT_NEAR(d->hausdorff, 0.1, 0.004);
+  EXPECT_NEAR(d->rms, 0.1, 0.004);
+  EXPECT_NEAR(d->a_to_b.sample_mean, 0.1, 0.004);
+  EXPECT_NEAR(d->b_to_a.sample_mean, 0.1, 0.004);
+}
+
+TEST(SurfaceDistance, DirectionsDifferForNestedSquares) {
+  const Surface small = grid_square(1.0, 4, 0.0), big = grid_square(2.0, 4, 0.0);
+  StatusOr<SurfaceDistance> d = surface_distance(small, big, 2.0);
+  ASSERT_TRUE(d.ok());
+  EXPECT_NEAR(d->a_to_b.max(), 0.0, 1e-12);
+  EXPECT_NEAR(d->b_to_a.vertex_max, std::sqrt(2.0), 1e-12);  // the corner (2, 2)
+  EXPECT_NEAR(d->hausdorff, std::sqrt(2.0), 1e-12);
+  EXPECT_GT(d->b_to_a.sample_rms, 0.3);
+  EXPECT_EQ(d->rms, d->b_to_a.sample_rms);
+  // Swapping the arguments swaps the directions.
+  StatusOr<SurfaceDistance> e = surface_distance(big, small, 2.0);
+  ASSERT_TRUE(e.ok());
+  EXPECT_NEAR(e->a_to_b.vertex_max, std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(e->hausdorff, d->hausdorff, 1e-12);
+}
+
+TEST(SurfaceDistance, SamplesAreDeterministicAndAreaWeighted) {
+  const Surface a = test::uv_sphere(1.0, 12, 24), b = test::uv_sphere(1.05, 10, 20);
+  SamplingOptions o;
+  o.samples = 5000;
+  StatusOr<SurfaceDistance> d1 = surface_distance(a, b, 2.0, o);
+  StatusOr<SurfaceDistance> d2 = surface_distance(a, b, 2.0, o);
+  ASSERT_TRUE(d1.ok() && d2.ok());
+  EXPECT_EQ(d1->rms, d2->rms);
+  EXPECT_EQ(d1->d1_psnr, d2->d1_psnr);
+  StatusOr<SurfaceIndex> ia = SurfaceIndex::build(a, o);
+  ASSERT_TRUE(ia.ok());
+  EXPECT_EQ(ia->sample_count(), 5000u);
+  EXPECT_EQ(ia->vertex_count(), a.vertex_count());
+  EXPECT_NEAR(ia->area(), a.area(), 1e-9);
+}
+
+TEST(SurfaceDistance, WithoutSamplesTheRmsUsesVertices) {
+  SamplingOptions o;
+  o.samples = 0;
+  StatusOr<SurfaceDistance> d =
+      surface_distance(grid_square(1.0, 3, 0.0), grid_square(1.0, 3, 0.5), 1.0, o);
+  ASSERT_TRUE(d.ok());
+  EXPECT_NEAR(d->rms, 0.5, 1e-12);
+}
+
+TEST(SurfaceDistance, RejectsBadInput) {
+  const Surface good = test::tetrahedron();
+  EXPECT_EQ(SurfaceIndex::build(Surface{}).status().code(), StatusCode::kInvalidArgument);
+  Surface nan = good;
+  nan.positions[1].x() = std::nan("");
+  EXPECT_EQ(SurfaceIndex::build(nan).status().code(), StatusCode::kInvalidArgument);
+  Surface out_of_range = good;
+  out_of_range.triangles[0][2] = 99;
+  EXPECT_EQ(SurfaceIndex::build(out_of_range).status().code(), StatusCode::kInvalidArgument);
+  Surface flat;
+  flat.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  flat.triangles = {{0, 1, 2}};
+  EXPECT_EQ(SurfaceIndex::build(flat).status().code(), StatusCode::kInvalidArgument);
+  SamplingOptions too_many;
+  too_many.samples = kMaxDistanceSamples + 1;
+  EXPECT_EQ(SurfaceIndex::build(good, too_many).status().code(), StatusCode::kInvalidArgument);
+  StatusOr<SurfaceIndex> ia = SurfaceIndex::build(good);
+  ASSERT_TRUE(ia.ok());
+  EXPECT_EQ(surface_distance(*ia, *ia, 0.0).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(surface_distance(*ia, *ia, std::nan("")).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace mc::match
