@@ -62,7 +62,8 @@ StatusOr<Mesh> read_gltf_bytes(std::span<const uint8_t> bytes, std::string_view 
 Status write_obj(const std::string& path, const Mesh& mesh);
 // Binary little-endian PLY; extras as vertex properties "id" (uint) and "vx","vy","vz" (float).
 Status write_ply(const std::string& path, const Mesh& mesh, const VertexExtras* extras = nullptr);
-// GLB with one TRIANGLES primitive (uint32 indices). Extras become the custom attributes
+// GLB with one TRIANGLES primitive (uint32 indices); a mesh with vertices but no triangles
+// becomes one POINTS primitive, which read_mesh skips. Extras become the custom attributes
 // "_ID" (SCALAR FLOAT: glTF 2.0 §3.7.2.1 forbids UNSIGNED_INT for application-specific
 // semantics, so ids must be below 2^24 to be exact, else kInvalidArgument) and "_VELOCITY"
 // (VEC3 FLOAT).

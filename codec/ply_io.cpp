@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "codec/mesh_io.h"
 #include "codec/mesh_io_internal.h"
@@ -322,6 +323,16 @@ class PlyReader {
   bool saw_vertices_ = false;
 };
 
+// double -> float without undefined behaviour: out-of-range values become +-infinity.
+float to_float(double d) {
+  if (std::isnan(d)) return std::numeric_limits<float>::quiet_NaN();
+  if (d > double(std::numeric_limits<float>::max())) return std::numeric_limits<float>::infinity();
+  if (d < -double(std::numeric_limits<float>::max())) {
+    return -std::numeric_limits<float>::infinity();
+  }
+  return float(d);
+}
+
 int find_property(const PlyElement& e, std::string_view name) {
   for (size_t i = 0; i < e.properties.size(); ++i) {
     if (e.properties[i].name == name && !e.properties[i].is_list) return int(i);
@@ -348,16 +359,22 @@ Status PlyReader::read_vertices(const PlyElement& e, PlyCursor& c) {
       if (e.properties[i].is_list) MC_RETURN_IF_ERROR(c.skip_property(e.properties[i]));
       else MC_RETURN_IF_ERROR(c.read(e.properties[i].type, &values[i]));
     }
-    const Vec3f p{float(values[xyz[0]]), float(values[xyz[1]]), float(values[xyz[2]])};
+    const Vec3f p{to_float(values[xyz[0]]), to_float(values[xyz[1]]), to_float(values[xyz[2]])};
     if (!io::is_finite(p)) {
       return io::bad_input_in(name_, "vertex " + std::to_string(v) + " (" + c.where() +
                                          "): non-finite coordinate");
     }
     mesh_.positions.push_back(p);
-    if (want_ids) extras_->ids.push_back(uint32_t(values[id_prop]));
+    if (want_ids) {
+      const double id = values[id_prop];
+      if (!(id >= 0 && id <= 4294967295.0 && id == std::floor(id))) {
+        return io::bad_input_in(name_, "vertex " + std::to_string(v) + ": id is not a uint32");
+      }
+      extras_->ids.push_back(uint32_t(id));
+    }
     if (want_vel) {
       extras_->velocities.push_back(
-          {float(values[vel[0]]), float(values[vel[1]]), float(values[vel[2]])});
+          {to_float(values[vel[0]]), to_float(values[vel[1]]), to_float(values[vel[2]])});
     }
   }
   saw_vertices_ = true;

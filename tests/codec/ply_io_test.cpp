@@ -119,6 +119,17 @@ TEST(PlyReader, AsciiUnderflowReadsAsZeroAndOverflowIsRejected) {
   EXPECT_NE(m.status().message().find("vertex 0"), std::string::npos);
 }
 
+TEST(PlyReader, ExtrasIdsMustBeUint32) {
+  const std::string text = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                           "property float y\nproperty float z\nproperty float id\nend_header\n"
+                           "0 0 0 -1\n";
+  VertexExtras extras;
+  EXPECT_TRUE(read_ply_bytes(test::bytes_of(text), "t.ply").ok());  // not asked for: ignored
+  const Status s = read_ply_bytes(test::bytes_of(text), "t.ply", nullptr, &extras).status();
+  EXPECT_EQ(s.code(), StatusCode::kBadInput);
+  EXPECT_NE(s.message().find("id"), std::string::npos);
+}
+
 TEST(PlyReader, RejectsCountsBeyondTheData) {
   const std::string text =
       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
