@@ -97,6 +97,8 @@ class ContainerWriter {
   enum class State { kNew, kOpen, kFinished, kFailed };
 
   Status check_state(State wanted, const char* call) const;
+  Status check_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
+                     uint32_t triangle_count, uint64_t payload_size) const;
   Status write_or_fail(std::span<const uint8_t> bytes);
   Status write_chunk(uint8_t type, std::span<const uint8_t> body);
 

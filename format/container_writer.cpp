@@ -139,35 +139,56 @@ Status ContainerWriter::begin(const SequenceHeader& header) {
   return Status();
 }
 
+Status ContainerWriter::check_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
+                                    uint32_t triangle_count, uint64_t payload_size) const {
+  const uint64_t index = frames_.size();
+  const std::string frame = "add_frame: frame " + std::to_string(index);
+  if (type != FrameType::kKeyframe)
+    return invalid_argument(frame + ": predicted frames are reserved in format 1.0");
+  if (reference != index)
+    return invalid_argument(frame + ": a keyframe must reference itself, not " +
+                            std::to_string(reference));
+  if (index >= limits_.max_frames || index >= UINT32_MAX)
+    return limit_exceeded(frame + ": more than " + std::to_string(limits_.max_frames) +
+                          " frames");
+  if (vertex_count > limits_.max_elements || triangle_count > limits_.max_elements)
+    return limit_exceeded(frame + ": more than " + std::to_string(limits_.max_elements) +
+                          " vertices or triangles");
+  if (payload_size > limits_.max_frame_bytes)
+    return limit_exceeded(frame + ": payload of " + std::to_string(payload_size) +
+                          " bytes, limit " + std::to_string(limits_.max_frame_bytes));
+  return Status();
+}
+
 Status ContainerWriter::add_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
                                   uint32_t triangle_count, std::span<const uint8_t> payload) {
   MC_RETURN_IF_ERROR(check_state(State::kOpen, "add_frame"));
-  const uint64_t index = frames_.size();
-  if (type != FrameType::kKeyframe)
-    return invalid_argument("add_frame: predicted frames are reserved in format 1.0");
-  if (reference != index)
-    return invalid_argument("add_frame: keyframe " + std::to_string(index) +
-                            " must reference itself, not " + std::to_string(reference));
-  if (index >= limits_.max_frames || index >= UINT32_MAX)
-    return limit_exceeded("add_frame: more than " + std::to_string(limits_.max_frames) +
-                          " frames");
-  if (vertex_count > limits_.max_elements || triangle_count > limits_.max_elements)
-    return limit_exceeded("add_frame: frame " + std::to_string(index) + " has more than " +
-                          std::to_string(limits_.max_elements) + " vertices or triangles");
-  ByteWriter body;
-  body.put_varint(index);
-  body.put_varint(index - reference);
-  body.put_varint(vertex_count);
-  body.put_varint(triangle_count);
-  body.put_bytes(payload);
-  std::vector<uint8_t> chunk = encode_chunk(kChunkKeyframe, body.bytes());
-  if (chunk.size() > limits_.max_frame_bytes)
+  MC_RETURN_IF_ERROR(check_frame(type, reference, vertex_count, triangle_count, payload.size()));
+  const uint32_t index = uint32_t(frames_.size());
+  // Type, body size and the four counts; then the payload and the CRC, written as they are
+  // so that the payload is never copied.
+  ByteWriter fields;
+  fields.put_varint(index);
+  fields.put_varint(index - reference);
+  fields.put_varint(vertex_count);
+  fields.put_varint(triangle_count);
+  ByteWriter prefix;
+  prefix.put_u8(kChunkKeyframe);
+  prefix.put_varint(fields.size() + payload.size());
+  prefix.put_bytes(fields.bytes());
+  const uint64_t chunk_size = prefix.size() + payload.size() + kChunkCrcSize;
+  if (chunk_size > limits_.max_frame_bytes)
     return limit_exceeded("add_frame: frame " + std::to_string(index) + " chunk is " +
-                          std::to_string(chunk.size()) + " bytes, limit " +
+                          std::to_string(chunk_size) + " bytes, limit " +
                           std::to_string(limits_.max_frame_bytes));
-  FrameInfo info{uint32_t(index), type,           reference,   vertex_count,
-                 triangle_count,  sink_->size(), chunk.size()};
-  MC_RETURN_IF_ERROR(write_or_fail(chunk));
+  uint8_t crc[kChunkCrcSize];
+  store_le32(crc, crc32c(payload.data(), payload.size(),
+                         crc32c(prefix.bytes().data(), prefix.size())));
+  const FrameInfo info{index, type, reference, vertex_count, triangle_count, sink_->size(),
+                       chunk_size};
+  MC_RETURN_IF_ERROR(write_or_fail(prefix.bytes()));
+  MC_RETURN_IF_ERROR(write_or_fail(payload));
+  MC_RETURN_IF_ERROR(write_or_fail(crc));
   frames_.push_back(info);
   return Status();
 }
