@@ -69,7 +69,10 @@ class Target {
       : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
     vt_ = vertex_triangles(s);
     normals_.resize(s.triangle_count());
-    for (uint32_t t = 0; t < s.triangle_count(); ++t) normals_[t] = s.triangle_cross(t).normalized();
+    for (uint32_t t = 0; t < s.triangle_count(); ++t) {
+      const Vec3 c = s.triangle_cross(t);
+      normals_[t] = c.squaredNorm() > 0 ? Vec3(c.normalized()) : Vec3::Zero();
+    }
     const ManifoldFlags f = manifold_flags(s.triangles, s.vertex_count());
     boundary_vertex_ = f.vertex_on_boundary;
     mark_boundary_edges();
@@ -101,6 +104,7 @@ class Target {
 
  private:
   void consider(const Vec3& p, uint32_t t, Hit& best) const {
+    if (normals_[t].squaredNorm() == 0) return;  // zero-area triangle: no plane to fit
     int feature = 6;
     const Vec3 q = closest_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2),
                                        feature);
@@ -221,6 +225,12 @@ Status check_inputs(const Surface& source, const Surface& target, const IcpConst
       if (v >= target.vertex_count()) return invalid_argument("icp: bad target triangle");
   if (c != nullptr && c->source_points.size() != c->target_points.size())
     return invalid_argument("icp: constraint point counts differ");
+  auto finite = [](const std::vector<Vec3>& v) {
+    return std::all_of(v.begin(), v.end(), [](const Vec3& p) { return p.allFinite(); });
+  };
+  if (!finite(source.positions) || !finite(target.positions) ||
+      (c != nullptr && (!finite(c->source_points) || !finite(c->target_points))))
+    return invalid_argument("icp: non-finite position");
   return Status::ok_status();
 }
 
@@ -409,7 +419,7 @@ StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
     RigidTransform best = seed_alignments(source, target).front();
     for (const RigidTransform& start : seed_alignments(source, target)) {
       const IcpResult r = run_icp(sampled, t, start, coarse, constraint);
-      if (r.inliers == 0) continue;
+      if (r.inliers < 6 || r.inlier_fraction < coarse.min_inlier_fraction) continue;
       const double score = r.rms_point / r.inlier_fraction;
       if (score < best_score) {
         best_score = score;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "tests/matcher/test_meshes.h"
@@ -115,6 +116,18 @@ TEST(Icp, PairsWithClosestPointOnTriangles) {
   EXPECT_LT(rotation_angle_between(r->transform.rotation, Eigen::Matrix3d::Identity()), 1e-9);
 }
 
+TEST(Icp, ZeroAreaTargetTrianglesAreIgnored) {
+  Surface target;
+  target.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}, {0, 0, 0}};
+  target.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 4, 2}, {1, 1, 3}};  // a sliver, a repeat
+  Surface source = test::grid(4);
+  for (Vec3& p : source.positions) p += Vec3(-2, -2, 0.1);  // around the sliver
+  auto r = icp_align(source, target, RigidTransform{});
+  ASSERT_TRUE(r.ok()) << r.status().to_string();
+  EXPECT_TRUE(r->converged);
+  EXPECT_NEAR(r->transform.translation.z(), -0.1, 1e-9);
+}
+
 TEST(Icp, SoftConstraintPullsAlongTheSlidingDirection) {
   Surface target;
   target.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
@@ -162,6 +175,10 @@ TEST(Icp, BadInputsAreErrors) {
   Surface broken = t;
   broken.triangles.push_back({0, 1, 9});
   EXPECT_FALSE(icp_align(t, broken, RigidTransform{}).ok());
+  Surface nan = t;
+  nan.positions[0].x() = std::nan("");
+  EXPECT_FALSE(icp_align(nan, t, RigidTransform{}).ok());
+  EXPECT_FALSE(icp_align(t, nan, RigidTransform{}).ok());
 }
 
 TEST(Icp, TransformAlgebra) {

@@ -141,6 +141,38 @@ TEST(Preprocess, EmptyInputGivesEmptyResult) {
   EXPECT_EQ(r->surface.vertex_count(), 0u);
 }
 
+// Random soups over few vertices (many repeats, duplicates, nonmanifold edges and fans):
+// nothing crashes and every input triangle is accounted for exactly once.
+TEST(Preprocess, RandomSoupsAreAccountedFor) {
+  uint64_t state = 12345;
+  auto next = [&](uint32_t n) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return uint32_t((state >> 33) % n);
+  };
+  for (int round = 0; round < 20; ++round) {
+    std::vector<P3> pos(40);
+    for (P3& p : pos) p = {float(next(5)), float(next(5)), float(next(3))};  // many equal
+    pos[7] = {std::numeric_limits<float>::infinity(), 0, 0};
+    std::vector<Tri> tris(500);
+    for (Tri& t : tris) t = {next(40), next(40), next(40)};
+    auto r = preprocess(pos, tris, {.min_component_vertices = uint32_t(round % 4)});
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->surface.triangle_count() + r->nonfinite_triangles + r->degenerate_triangles +
+                  r->duplicate_triangles + r->removed_triangles,
+              tris.size());
+    ASSERT_EQ(r->triangle_component.size(), r->surface.triangle_count());
+    ASSERT_EQ(r->source_triangle.size(), r->surface.triangle_count());
+    uint64_t in_components = 0;
+    for (const ManifoldReport& c : r->components) in_components += c.triangles;
+    EXPECT_EQ(in_components, r->surface.triangle_count());
+    for (size_t t = 0; t < r->surface.triangle_count(); ++t) {
+      ASSERT_LT(r->triangle_component[t], r->components.size());
+      const Tri& in = tris[r->source_triangle[t]];
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(r->vertex_map[in[k]], r->surface.triangles[t][k]);
+    }
+  }
+}
+
 // A tiny OBJ reader (v and f lines; "f a/b/c" and polygons fanned), for the corpus tests.
 bool read_obj(const std::filesystem::path& path, std::vector<P3>& pos, std::vector<Tri>& tris) {
   std::ifstream in(path);
