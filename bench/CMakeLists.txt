@@ -17,3 +17,11 @@ if(MC_BUILD_MATCHER)
   target_compile_definitions(bench_preprocess PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
 endif()
 # preprocess: end
+
+# mcbench: begin (the codec against per-frame Draco on sequences: sizes, errors, times)
+if(MC_BUILD_MATCHER)
+  add_executable(mcbench mcbench.cpp)
+  target_link_libraries(mcbench PRIVATE mc_codec mc_matcher mc_format mc_warnings CLI11::CLI11
+    nlohmann_json::nlohmann_json)
+endif()
+# mcbench: end
