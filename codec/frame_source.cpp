@@ -96,7 +96,7 @@ StatusOr<std::vector<std::string>> expand_pattern(const std::string& input, cons
   uint64_t index = is_regular_file(p.format(0)) ? 0 : 1;
   for (; is_regular_file(p.format(index)); ++index) files.push_back(p.format(index));
   if (files.empty()) {
-    return invalid_argument(input + ": no file matches the pattern (tried indices 0 and 1)");
+    return io_error(input + ": no file matches the pattern (tried indices 0 and 1)");
   }
   return files;
 }
@@ -111,7 +111,7 @@ StatusOr<std::vector<std::string>> expand_directory(const std::string& input) {
   }
   if (ec) return io_error(input + ": cannot list directory: " + ec.message());
   if (files.empty()) {
-    return invalid_argument(input + ": directory holds no .obj, .ply, .stl, .gltf or .glb files");
+    return io_error(input + ": directory holds no .obj, .ply, .stl, .gltf or .glb files");
   }
   std::sort(files.begin(), files.end(), natural_less);
   return files;
@@ -128,7 +128,7 @@ StatusOr<std::vector<std::string>> expand_glob(const std::string& input) {
   }
   globfree(&g);
   if (rc != 0 && rc != GLOB_NOMATCH) return io_error(input + ": glob failed");
-  if (files.empty()) return invalid_argument(input + ": no file matches the glob");
+  if (files.empty()) return io_error(input + ": no file matches the glob");
   std::sort(files.begin(), files.end(), natural_less);
   return files;
 }

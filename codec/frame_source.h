@@ -25,8 +25,9 @@ bool has_mesh_extension(std::string_view path);
 //  - a printf pattern with one %d / %Nd / %0Nd ("frame_%04d.obj"): indices from the first
 //    existing of 0 and 1, counting up until the first missing file;
 //  - a glob ("frames/*.obj", POSIX glob(3)): matching regular files, in natural order.
-// An input that matches nothing is an error naming it: kIoError for a plain path that does
-// not exist, kInvalidArgument for an empty directory, glob or pattern, or a malformed pattern.
+// An input that matches nothing is an error naming it: kIoError for a path that does not
+// exist and for an empty directory, glob or pattern (the tools report these as bad input,
+// exit code 2); kInvalidArgument for no inputs or a malformed pattern (usage, exit code 1).
 StatusOr<std::vector<std::string>> expand_frame_inputs(const std::vector<std::string>& inputs);
 
 }  // namespace mc

@@ -90,13 +90,13 @@ TEST_F(FrameInputs, InputsThatMatchNothingAreErrorsNamingThem) {
   EXPECT_EQ(missing.code(), StatusCode::kIoError);
   EXPECT_NE(missing.message().find(f("none.obj")), std::string::npos);
   const Status empty_dir = expand_frame_inputs({dir_.path().string()}).status();
-  EXPECT_EQ(empty_dir.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(empty_dir.code(), StatusCode::kIoError);
   EXPECT_NE(empty_dir.message().find(dir_.path().string()), std::string::npos);
   const Status glob = expand_frame_inputs({f("*.obj")}).status();
-  EXPECT_EQ(glob.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(glob.code(), StatusCode::kIoError);
   EXPECT_NE(glob.message().find(f("*.obj")), std::string::npos);
   const Status pattern = expand_frame_inputs({f("x_%03d.obj")}).status();
-  EXPECT_EQ(pattern.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(pattern.code(), StatusCode::kIoError);
   EXPECT_NE(pattern.message().find(f("x_%03d.obj")), std::string::npos);
   EXPECT_EQ(expand_frame_inputs({f("x_%s.obj")}).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(expand_frame_inputs({f("x_%d_%d.obj")}).status().code(),

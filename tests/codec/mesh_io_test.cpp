@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "codec/mesh_io.h"
 #include "format/file_io.h"
@@ -70,6 +71,51 @@ TEST(ReadMesh, EveryWriterReadsBackIdentically) {
       StatusOr<Mesh> back = read_mesh(dir.file(name));
       ASSERT_TRUE(back.ok()) << name << ": " << back.status().to_string();
       EXPECT_TRUE(test::same_mesh(m, *back)) << name;
+    }
+  }
+}
+
+// Reads `bytes` with the reader for `ext`; only ok, kBadInput or kLimitExceeded may come out.
+void expect_clean_result(const std::vector<uint8_t>& bytes, const std::string& ext) {
+  StatusOr<Mesh> m = bad_input("unset");
+  if (ext == ".obj") {
+    m = read_obj_text(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                      "m.obj");
+  } else if (ext == ".ply") {
+    m = read_ply_bytes(bytes, "m.ply");
+  } else if (ext == ".stl") {
+    m = read_stl_bytes(bytes, "m.stl");
+  } else {
+    m = read_gltf_bytes(bytes, "m.glb", true);
+  }
+  if (!m.ok()) {
+    EXPECT_TRUE(m.status().code() == StatusCode::kBadInput ||
+                m.status().code() == StatusCode::kLimitExceeded)
+        << ext << ": " << m.status().to_string();
+  } else {
+    for (const Triangle& t : m->triangles) {
+      for (uint32_t i : t) ASSERT_LT(i, m->vertex_count()) << ext;
+    }
+  }
+}
+
+TEST(ReadMesh, MutatedInputsFailCleanlyOrReadValidMeshes) {
+  test::TempDir dir;
+  const Mesh m = test::square_pyramid();
+  ASSERT_TRUE(write_obj(dir.file("m.obj"), m).ok());
+  ASSERT_TRUE(write_ply(dir.file("m.ply"), m).ok());
+  ASSERT_TRUE(write_glb(dir.file("m.glb"), m).ok());
+  std::mt19937 rng(12345);
+  for (const std::string ext : {".obj", ".ply", ".glb"}) {
+    StatusOr<std::vector<uint8_t>> good = fmt::read_file(dir.file("m" + ext));
+    ASSERT_TRUE(good.ok());
+    for (int round = 0; round < 300; ++round) {
+      std::vector<uint8_t> bytes = *good;
+      const int flips = 1 + int(rng() % 4);
+      for (int f = 0; f < flips; ++f) bytes[rng() % bytes.size()] = uint8_t(rng());
+      if (rng() % 4 == 0) bytes.resize(rng() % bytes.size());
+      expect_clean_result(bytes, ext);
+      expect_clean_result(bytes, ".stl");
     }
   }
 }
