@@ -21,6 +21,7 @@ add_library(mc_matcher
   patch_map.cpp
   patch_error.cpp
   pair_validate.cpp
+  patch_pair.cpp
   # matcher-II: end
 )
 target_link_libraries(mc_matcher PUBLIC mc_base Eigen3::Eigen PRIVATE mc_warnings CGAL::CGAL

@@ -11,7 +11,9 @@
 // Anchors are hard constraints (eliminated unknowns), so they sit exactly at their targets
 // after the solve. The thesis iterates "until the anchors are at their targets"; here the
 // iteration is over steps: when one solve folds a triangle, the anchor displacement is split
-// into 2, 4, ... steps, each solved from the previous result as the rest shape.
+// into 2, 4, ... steps, each solved from the previous result as the rest shape; when all of
+// them fold, a mean-value convex-combination map with the same hard anchors is the fallback
+// (Floater 2003; measured and discussed in spec/MATCHING.md).
 #pragma once
 
 #include <cstdint>
@@ -24,12 +26,15 @@
 namespace mc::match {
 
 struct AlignOptions {
-  int max_steps = 16;  // the largest number of incremental steps tried (powers of two)
+  int max_steps = 4;  // the largest number of incremental steps tried (powers of two)
+  // When every Laplacian solve folds, try the convex-combination (mean-value) map with the
+  // anchors fixed and keep whichever folds less (steps = 0 marks the fallback).
+  bool fallback_embedding = true;
 };
 
 struct AlignResult {
   std::vector<Vec2> uv;    // deformed parametrization
-  int steps = 0;           // number of incremental steps of the accepted solve
+  int steps = 0;           // incremental steps of the accepted solve; 0: the fallback map
   uint32_t flipped = 0;    // triangles with non-positive signed area in `uv`
   double max_anchor_error = 0.0;  // max |uv[anchor] - target| (0 up to rounding)
 };

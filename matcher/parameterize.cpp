@@ -272,20 +272,33 @@ StatusOr<std::vector<uint32_t>> boundary_loop(const Surface& disk) {
   return loop;
 }
 
+namespace {
+
+StatusOr<Parametrization> parameterize_with(const Surface& disk, std::vector<uint32_t> loop,
+                                            ParamMethod method) {
+  MC_ASSIGN_OR_RETURN(std::vector<Vec2> uv, run_method(disk, loop, method));
+  for (const Vec2& p : uv)
+    if (!p.allFinite()) return internal_error("parametrization: non-finite coordinates");
+  normalise(disk, uv);
+  const InjectivityReport rep = check_injective(uv, disk.triangles, loop);
+  if (!rep.injective())
+    return bad_input("parametrization (" + std::string(param_method_name(method)) +
+                     ") not injective: " + std::to_string(rep.flipped) + " flipped triangles, " +
+                     std::to_string(rep.boundary_crossings) + " boundary crossings");
+  return Parametrization{std::move(uv), std::move(loop), method};
+}
+
+}  // namespace
+
 StatusOr<Parametrization> parameterize(const Surface& disk, const ParamOptions& options) {
   try {
     MC_ASSIGN_OR_RETURN(std::vector<uint32_t> loop, boundary_loop(disk));
     MC_RETURN_IF_ERROR(check_disk(disk, loop.size(), edge_counts(disk.triangles).size()));
-    MC_ASSIGN_OR_RETURN(std::vector<Vec2> uv, run_method(disk, loop, options.method));
-    for (const Vec2& p : uv)
-      if (!p.allFinite()) return internal_error("parametrization: non-finite coordinates");
-    normalise(disk, uv);
-    const InjectivityReport rep = check_injective(uv, disk.triangles, loop);
-    if (!rep.injective())
-      return bad_input("parametrization (" + std::string(param_method_name(options.method)) +
-                       ") not injective: " + std::to_string(rep.flipped) + " flipped triangles, " +
-                       std::to_string(rep.boundary_crossings) + " boundary crossings");
-    return Parametrization{std::move(uv), std::move(loop)};
+    auto first = parameterize_with(disk, loop, options.method);
+    if (first.ok() || options.fallback == options.method) return first;
+    auto second = parameterize_with(disk, std::move(loop), options.fallback);
+    if (second.ok()) return second;
+    return first.status();
   } catch (const std::exception& e) {
     return internal_error(std::string("parametrization: ") + e.what());
   }

@@ -42,6 +42,9 @@ std::string_view param_method_name(ParamMethod m);
 
 struct ParamOptions {
   ParamMethod method = ParamMethod::kMeanValue;
+  // When `method` fails or is not injective, this one is tried (kMeanValue is injective by
+  // Floater's theorem); set it equal to `method` to disable the fallback.
+  ParamMethod fallback = ParamMethod::kMeanValue;
 };
 
 // uv per vertex of the patch. The uv layout is normalised: counter-clockwise (positive signed
@@ -50,6 +53,7 @@ struct ParamOptions {
 struct Parametrization {
   std::vector<Vec2> uv;
   std::vector<uint32_t> boundary;  // the boundary loop, counter-clockwise in uv
+  ParamMethod method = ParamMethod::kMeanValue;  // the method that produced `uv`
 };
 
 // The single boundary loop of a disk patch, oriented so that the patch lies on its left

@@ -17,7 +17,9 @@ double uv_area(const Surface& s, const std::vector<Vec2>& uv) {
 
 void expect_good(const Surface& s, ParamMethod m) {
   SCOPED_TRACE(std::string(param_method_name(m)));
-  auto p = parameterize(s, {m});
+  auto p = parameterize(s, {m, m});  // no fallback: the method itself must succeed
+  ASSERT_TRUE(p.ok()) << p.status().to_string();
+  EXPECT_EQ(p->method, m);
   ASSERT_TRUE(p.ok()) << p.status().to_string();
   ASSERT_EQ(p->uv.size(), s.vertex_count());
   EXPECT_TRUE(check_injective(p->uv, s.triangles, p->boundary).injective());
@@ -63,6 +65,18 @@ TEST(Parameterize, FlatGridIsNearlyIsometricWithMeanValue) {
   const Distortion d = param_distortion(s, p->uv);
   EXPECT_LT(d.angle, 1.5);
   EXPECT_LT(d.area, 1.5);
+}
+
+TEST(Parameterize, FallsBackWhenTheMethodFolds) {
+  // LSCM with a free border folds on a strongly curved cap; the fallback then takes over.
+  const Surface s = test::spherical_cap(1.0, 2.6, 10, 24);
+  auto lscm = parameterize(s, {ParamMethod::kCgalLscm, ParamMethod::kCgalLscm});
+  auto p = parameterize(s, {ParamMethod::kCgalLscm, ParamMethod::kMeanValue});
+  ASSERT_TRUE(p.ok()) << p.status().to_string();
+  if (!lscm.ok()) {
+    EXPECT_EQ(p->method, ParamMethod::kMeanValue);
+  }
+  EXPECT_TRUE(check_injective(p->uv, s.triangles, p->boundary).injective());
 }
 
 TEST(Parameterize, RejectsNonManifoldFan) {

@@ -1,0 +1,220 @@
+// One seed pair -> validated patch pair (thesis ch. 4: §4.1 extraction and ICP, §4.2
+// parametrization, alignment and validation, §4.3 error). See patch_pair.h for the steps.
+#include "matcher/patch_pair.h"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <unordered_map>
+
+namespace mc::match {
+
+std::array<double, 2> closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
+                                          const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {0, 0};  // vertex a
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {1, 0};  // vertex b
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {d1 / (d1 - d3), 0};  // edge ab
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 1};  // vertex c
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {0, d2 / (d2 - d6)};  // edge ac
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {  // edge bc
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {1 - w, w};
+  }
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0.0)) return {0, 0};  // degenerate triangle
+  return {vb / denom, vc / denom};
+}
+
+namespace {
+
+struct Cloud {
+  const std::vector<Vec3>* points;
+  size_t kdtree_get_point_count() const { return points->size(); }
+  double kdtree_get_pt(size_t i, size_t d) const { return (*points)[i][Eigen::Index(d)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>,
+                                                   Cloud, 3, uint32_t>;
+
+// Closest point on the target patch: triangles around the k nearest target vertices.
+class ClosestPoint {
+ public:
+  explicit ClosestPoint(const Surface& s)
+      : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)),
+        vt_(vertex_triangles(s)) {
+    tree_.buildIndex();
+  }
+  SurfacePoint query(const Vec3& p) const {
+    constexpr size_t kK = 8;
+    uint32_t idx[kK];
+    double d2[kK];
+    const size_t n = tree_.knnSearch(p.data(), kK, idx, d2);
+    SurfacePoint best;
+    double best_d = HUGE_VAL;
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t t : vt_.of(idx[i])) {
+        const auto w = closest_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
+        const SurfacePoint sp{t, w[0], w[1]};
+        const double d = (s_.point(sp) - p).squaredNorm();
+        if (d < best_d) best_d = d, best = sp;
+      }
+    return best;
+  }
+
+ private:
+  const Surface& s_;
+  Cloud cloud_;
+  KdTree tree_;
+  Adjacency vt_;
+};
+
+Surface transformed(const Surface& s, const RigidTransform& x) {
+  Surface out = s;
+  for (Vec3& p : out.positions) p = x.apply(p);
+  return out;
+}
+
+Vec2 uv_of(const Surface& s, std::span<const Vec2> uv, const SurfacePoint& p) {
+  const Tri& t = s.triangles[p.triangle];
+  return (1.0 - p.u - p.v) * uv[t[0]] + p.u * uv[t[1]] + p.v * uv[t[2]];
+}
+
+double uv_extent(std::span<const Vec2> uv) {
+  Vec2 lo = Vec2::Constant(HUGE_VAL), hi = -lo;
+  for (const Vec2& p : uv) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return uv.empty() ? 0.0 : (hi - lo).norm();
+}
+
+// Step 4: anchors on the target parametrization, then the Laplacian deformation.
+StatusOr<AlignResult> align_source(const PatchPair& pair, const AlignOptions& options) {
+  const ClosestPoint closest(pair.target.mesh);
+  std::vector<Vec2> targets;
+  targets.reserve(pair.source_param.boundary.size());
+  for (uint32_t v : pair.source_param.boundary)
+    targets.push_back(uv_of(pair.target.mesh, pair.target_param.uv,
+                            closest.query(pair.source_aligned.positions[v])));
+  return laplacian_align(pair.source_param.uv, pair.source_aligned.triangles,
+                         pair.source_param.boundary, targets, options);
+}
+
+// Step 5, check 4: keep only the necessary target triangles when they still form a disk.
+Status trim_target(const Surface& target_mesh, PatchPair& pair) {
+  const std::vector<uint32_t>& keep = pair.validation.necessary_target_triangles;
+  if (keep.empty() || keep.size() == pair.target.mesh.triangle_count()) return Status::ok_status();
+  std::vector<uint32_t> parent_ids;
+  parent_ids.reserve(keep.size());
+  for (uint32_t t : keep) parent_ids.push_back(pair.target.triangle_ids[t]);
+  MC_ASSIGN_OR_RETURN(Patch trimmed, patch_from_triangles(target_mesh, parent_ids));
+  if (!trimmed.valid()) return Status::ok_status();  // not a disk: keep the whole target
+  std::unordered_map<uint32_t, uint32_t> local;  // parent vertex -> old local vertex
+  for (uint32_t v = 0; v < pair.target.vertex_ids.size(); ++v) local[pair.target.vertex_ids[v]] = v;
+  std::vector<Vec2> uv(trimmed.vertex_ids.size());
+  for (uint32_t v = 0; v < uv.size(); ++v) uv[v] = pair.target_param.uv[local.at(trimmed.vertex_ids[v])];
+  trimmed.seed = pair.target.seed, trimmed.seed_position = pair.target.seed_position;
+  pair.trimmed_target_triangles = uint32_t(pair.target.mesh.triangle_count() - keep.size());
+  pair.target_param = {std::move(uv), trimmed.boundary_loop};
+  pair.target = std::move(trimmed);
+  return Status::ok_status();
+}
+
+// Steps 2-5 for one target patch. Returns false (with pair.reason) when the pair is invalid.
+StatusOr<bool> try_target(const Surface& target_mesh, const PairOptions& options,
+                          PatchPair& pair) {
+  MC_ASSIGN_OR_RETURN(pair.icp, icp_from_seeds(pair.source, pair.target, options.icp));
+  if (!pair.icp.converged) return pair.reason = "icp_not_converged", false;
+  pair.source_aligned = transformed(pair.source.mesh, pair.icp.transform);
+  auto target_param = parameterize(pair.target.mesh, options.param);
+  if (!target_param.ok())  // a failed flattening makes the pair invalid, not the call
+    return pair.reason = "target_parametrization: " + target_param.status().message(), false;
+  pair.target_param = std::move(target_param).value();
+  MC_ASSIGN_OR_RETURN(pair.aligned, align_source(pair, options.align));
+  const double tol = options.contact_tolerance * uv_extent(pair.target_param.uv);
+  pair.validation = validate_pair({&pair.source_aligned, pair.aligned.uv, pair.source_param.boundary},
+                                  {&pair.target.mesh, pair.target_param.uv, pair.target_param.boundary},
+                                  tol);
+  if (!pair.validation.valid())
+    return pair.reason = std::string(pair_reject_name(pair.validation.reject)), false;
+  if (options.trim_target) MC_RETURN_IF_ERROR(trim_target(target_mesh, pair));
+  return true;
+}
+
+StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& source_ctx,
+                               const SurfacePoint& source_seed, const Surface& target_mesh,
+                               const PatchContext& target_ctx, const SurfacePoint& target_seed,
+                               const PairOptions& options, std::span<const uint8_t> source_excluded,
+                               std::span<const uint8_t> target_excluded) {
+  PatchPair pair;
+  MC_ASSIGN_OR_RETURN(pair.source, extract_patch(source_mesh, source_ctx, source_seed,
+                                                 options.patch, source_excluded));
+  if (!pair.source.valid()) {
+    pair.reason = "source_patch: " + std::string(patch_reject_name(pair.source.reject));
+    return pair;
+  }
+  auto source_param = parameterize(pair.source.mesh, options.param);
+  if (!source_param.ok()) {
+    pair.reason = "source_parametrization: " + source_param.status().message();
+    return pair;
+  }
+  pair.source_param = std::move(source_param).value();
+  PatchOptions target_opts = target_options(options.patch);
+  for (int attempt = 0; attempt <= std::max(0, options.max_expansions); ++attempt) {
+    pair.attempts = attempt + 1;
+    MC_ASSIGN_OR_RETURN(pair.target, extract_patch(target_mesh, target_ctx, target_seed,
+                                                   target_opts, target_excluded));
+    target_opts.area *= options.expansion_factor;
+    target_opts.radius *= std::sqrt(options.expansion_factor);
+    if (!pair.target.valid()) {
+      pair.reason = "target_patch: " + std::string(patch_reject_name(pair.target.reject));
+      continue;
+    }
+    MC_ASSIGN_OR_RETURN(const bool ok, try_target(target_mesh, options, pair));
+    if (!ok) continue;
+    pair.reason.clear();
+    pair.valid = true;
+    break;
+  }
+  if (!pair.valid) return pair;
+  MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv,
+                                              pair.target.mesh, pair.target_param.uv));
+  if (options.build_map) {
+    MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
+                                                       pair.target_param.uv,
+                                                       pair.target.mesh.triangles));
+    pair.map.emplace(std::move(map));
+  }
+  return pair;
+}
+
+}  // namespace
+
+StatusOr<PatchPair> match_patch_pair(const Surface& source_mesh, const PatchContext& source_ctx,
+                                     const SurfacePoint& source_seed,
+                                     const Surface& target_mesh, const PatchContext& target_ctx,
+                                     const SurfacePoint& target_seed, const PairOptions& options,
+                                     std::span<const uint8_t> source_excluded,
+                                     std::span<const uint8_t> target_excluded) {
+  if (!(options.expansion_factor >= 1.0) || options.max_expansions > 16)
+    return invalid_argument("patch_pair: expansion_factor must be >= 1, max_expansions <= 16");
+  try {
+    return match_impl(source_mesh, source_ctx, source_seed, target_mesh, target_ctx, target_seed,
+                      options, source_excluded, target_excluded);
+  } catch (const std::exception& e) {
+    return internal_error(std::string("patch_pair: ") + e.what());
+  }
+}
+
+}  // namespace mc::match
