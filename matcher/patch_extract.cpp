@@ -313,6 +313,40 @@ Status check_arguments(const Surface& parent, const PatchContext& ctx, const Sur
   return Status::ok_status();
 }
 
+// Turns grown parent triangles into a patch: fill holes, trim (bounded rounds), validate.
+class Candidate {
+ public:
+  Candidate(const Surface& parent, const PatchContext& ctx, std::span<const uint8_t> excluded,
+            const PatchOptions& opt, uint32_t seed_triangle)
+      : parent_(parent), ctx_(ctx), excluded_(excluded), opt_(opt), seed_(seed_triangle) {}
+
+  Patch make(std::span<const uint32_t> grown) const {
+    std::vector<uint32_t> tris(grown.begin(), grown.end());
+    uint32_t holes = 0;
+    if (opt_.trim) holes = fill_holes(parent_, ctx_, excluded_, opt_.max_hole_triangles, tris);
+    Patch p = build_local(parent_, tris);
+    for (int round = 0; opt_.trim && round < 8; ++round) {
+      if (validate_patch(p) == PatchReject::kNone) break;
+      const uint32_t seed_local = local_index(p, seed_);
+      if (seed_local == kNone) break;
+      const std::vector<uint32_t> kept = trim_round(p, seed_local);
+      if (kept.empty() || kept.size() == p.triangle_ids.size()) break;  // no progress
+      p = build_local(parent_, kept);
+    }
+    validate_patch(p);
+    p.holes_filled = holes;
+    p.triangles_trimmed = uint32_t(tris.size() - p.triangle_ids.size());
+    return p;
+  }
+
+ private:
+  const Surface& parent_;
+  const PatchContext& ctx_;
+  std::span<const uint8_t> excluded_;
+  const PatchOptions& opt_;
+  uint32_t seed_;
+};
+
 }  // namespace
 
 std::string_view patch_reject_name(PatchReject r) {
@@ -376,24 +410,27 @@ StatusOr<Patch> extract_patch(const Surface& parent, const PatchContext& context
     return p;
   }
   const Growth g = grow(parent, context, seed, options, excluded);
-  std::vector<uint32_t> tris = g.triangles;
-  uint32_t holes = 0;
-  if (options.trim) holes = fill_holes(parent, context, excluded, options.max_hole_triangles, tris);
-  p = build_local(parent, tris);
-  const size_t grown = p.triangle_ids.size();
-  for (int round = 0; options.trim && round < 8; ++round) {
-    if (validate_patch(p) == PatchReject::kNone) break;
-    const uint32_t seed_local = local_index(p, seed.triangle);
-    if (seed_local == kNone) break;
-    const std::vector<uint32_t> kept = trim_round(p, seed_local);
-    if (kept.empty() || kept.size() == p.triangle_ids.size()) break;  // no progress
-    p = build_local(parent, kept);
+  const Candidate whole(parent, context, excluded, options, seed.triangle);
+  p = whole.make(g.triangles);
+  if (!p.valid() && options.trim && options.shrink_to_disk) {
+    // The largest disk among the growth's prefixes, by bisection: a patch that wrapped around
+    // a thin part (an annulus) or met a large hole shrinks back to before it did.
+    size_t lo = 1, hi = g.triangles.size() - 1;
+    while (lo <= hi && hi < g.triangles.size()) {
+      const size_t mid = lo + (hi - lo) / 2;
+      Patch c = whole.make(std::span(g.triangles).first(mid));
+      if (c.valid()) {
+        p = std::move(c);
+        p.shrunk = true;
+        p.triangles_trimmed += uint32_t(g.triangles.size() - mid);
+        lo = mid + 1;
+      } else {
+        hi = mid - 1;
+      }
+    }
   }
-  validate_patch(p);
   p.seed = seed;
   p.seed_position = parent.point(seed);
-  p.holes_filled = holes;
-  p.triangles_trimmed = uint32_t(grown - p.triangle_ids.size());
   set_distances(g, p);
   return p;
 }
@@ -404,6 +441,7 @@ void PatchStats::add_patch(const Patch& p) {
   } else {
     add(p.reject);
   }
+  shrunk += p.shrunk;
   holes_filled += p.holes_filled;
   triangles_trimmed += p.triangles_trimmed;
 }

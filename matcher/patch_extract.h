@@ -40,6 +40,10 @@ struct PatchOptions {
   uint32_t max_triangles = 1u << 20;  // hard cap on the grown patch (bounds memory and time)
   double target_area_scale = 2.0;     // target_options(): area x scale, radius x sqrt(scale)
   bool trim = true;                    // fill holes / drop fans; false: validate only
+  bool shrink_to_disk = true;          // with trim: when the grown patch cannot be trimmed
+                                       // to a disk (it wrapped around a thin part, or met a
+                                       // large hole), keep the largest disk-shaped prefix of
+                                       // the growth instead (bisection)
   uint32_t max_hole_triangles = 64;   // holes enclosing at most this many triangles are filled
 };
 
@@ -76,7 +80,8 @@ struct Patch {
   double area = 0.0;
   double radius = 0.0;                  // largest vertex_distance
   uint32_t holes_filled = 0;
-  uint32_t triangles_trimmed = 0;
+  uint32_t triangles_trimmed = 0;      // grown (plus filled) triangles not in the patch
+  bool shrunk = false;                  // shrink_to_disk took a smaller prefix of the growth
   PatchReject reject = PatchReject::kNone;
   bool valid() const { return reject == PatchReject::kNone; }
 };
@@ -87,6 +92,7 @@ struct PatchStats {
   uint64_t extracted = 0;          // patches that came out valid
   uint64_t holes_filled = 0;       // enclosed holes closed with parent triangles
   uint64_t triangles_trimmed = 0;  // triangles dropped by trimming
+  uint64_t shrunk = 0;             // patches shrunk to a disk (shrink_to_disk)
   void add(PatchReject r) { ++rejected[size_t(r)]; }
   void add_patch(const Patch& p);  // counts its reason, holes and trims
 };

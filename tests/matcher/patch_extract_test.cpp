@@ -4,7 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
+#include <string>
 
 #include "matcher/manifold.h"
 #include "tests/matcher/test_meshes.h"
@@ -151,6 +156,40 @@ TEST(PatchExtract, DropsFansHangingOnAPinchVertex) {
   EXPECT_EQ(stats.triangles_trimmed, p->triangles_trimmed);
 }
 
+// An open tube of radius 0.2 and length 10 (two boundary loops).
+Surface tube() {
+  Surface s;
+  const int rings = 100, segments = 16;
+  for (int i = 0; i <= rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double a = 2 * M_PI * j / segments;
+      s.positions.push_back({0.2 * std::cos(a), 0.2 * std::sin(a), 10.0 * i / rings});
+    }
+  auto id = [&](int i, int j) { return uint32_t(i * segments + j % segments); };
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      s.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+  return s;
+}
+
+TEST(PatchExtract, ShrinksAnnulusOnThinTubeToADisk) {
+  const Surface s = tube();
+  const SurfacePoint seed{2 * (50 * 16 + 3), 0.3, 0.3};
+  auto raw = extract(s, seed, {.area = 2.0, .shrink_to_disk = false});
+  ASSERT_TRUE(raw.ok());
+  EXPECT_EQ(raw->reject, PatchReject::kMultipleBoundaries);
+  auto p = extract(s, seed, {.area = 2.0});
+  ASSERT_TRUE(p.ok());
+  ASSERT_TRUE(p->valid()) << patch_reject_name(p->reject);
+  EXPECT_TRUE(p->shrunk);
+  EXPECT_TRUE(check_manifold(p->mesh.triangles, p->mesh.vertex_count()).is_disk());
+  EXPECT_LT(p->area, 2.0);
+  EXPECT_GT(p->area, 0.3);  // most of a band around the tube, cut open
+  EXPECT_EQ(p->triangles_trimmed, raw->triangle_ids.size() - p->triangle_ids.size());
+}
+
 std::vector<uint32_t> all_triangles(const Surface& s) {
   std::vector<uint32_t> t(s.triangle_count());
   for (uint32_t i = 0; i < t.size(); ++i) t[i] = i;
@@ -206,6 +245,63 @@ TEST(PatchExtract, MaxTrianglesCapsGrowth) {
   auto p = extract(s, {3000, 0.3, 0.3}, {.area = 100.0, .max_triangles = 50});
   ASSERT_TRUE(p.ok());
   EXPECT_LE(p->triangle_ids.size(), 50u + 64u);  // plus at most one filled hole
+}
+
+// A tiny OBJ reader (v and f lines, polygons fanned) for the corpus test.
+bool read_obj(const std::filesystem::path& path, Surface& s) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Vec3 p;
+      ls >> p.x() >> p.y() >> p.z();
+      s.positions.push_back(p);
+    } else if (tag == "f") {
+      std::vector<uint32_t> f;
+      for (std::string w; ls >> w;) f.push_back(uint32_t(std::stoul(w.substr(0, w.find('/'))) - 1));
+      for (size_t k = 2; k < f.size(); ++k) s.triangles.push_back({f[0], f[k - 1], f[k]});
+    }
+  }
+  return true;
+}
+
+// Patches all over a real mesh with an open boundary and thin parts (legs, ears, tail, where
+// a 1%-area geodesic disk wraps around into an annulus: 45 of these 200 seeds without
+// shrink_to_disk): every extraction yields a disk or a counted reason, almost all a disk.
+TEST(PatchExtractCorpus, HorseGallopPatchesAreDisks) {
+  Surface s;
+  if (!read_obj(std::filesystem::path(MC_SHARED_DIR) / "corpus/real/horse-gallop/0001.obj", s))
+    GTEST_SKIP() << "no horse-gallop in ../shared";
+  const PatchContext ctx = make_patch_context(s);
+  const PatchOptions opt{.area = 0.01 * s.area()};
+  PatchStats stats;
+  double min_ratio = 1.0;
+  for (uint32_t i = 0; i < 200; ++i) {
+    auto p = extract_patch(s, ctx, {uint32_t((i * 7919u) % s.triangle_count()), 0.3, 0.3}, opt);
+    ASSERT_TRUE(p.ok()) << p.status().to_string();
+    stats.add_patch(*p);
+    if (p->valid()) {
+      EXPECT_TRUE(check_manifold(p->mesh.triangles, p->mesh.vertex_count()).is_disk());
+      min_ratio = std::min(min_ratio, p->area / opt.area);
+    }
+  }
+  uint64_t rejected = 0;
+  for (int r = 0; r < kPatchRejectCount; ++r) {
+    if (stats.rejected[r])
+      std::printf("rejected %s: %llu\n", std::string(patch_reject_name(PatchReject(r))).c_str(),
+                  (unsigned long long)stats.rejected[r]);
+    rejected += stats.rejected[r];
+  }
+  std::printf("%llu valid (%llu shrunk to a disk), smallest area %.2f of the request\n",
+              (unsigned long long)stats.extracted, (unsigned long long)stats.shrunk, min_ratio);
+  EXPECT_EQ(stats.extracted + rejected, 200u);
+  EXPECT_GE(stats.extracted, 190u);
+  // Shrinking keeps patches usable: none falls below a fifth of the requested area.
+  EXPECT_GT(min_ratio, 0.2);
 }
 
 }  // namespace
