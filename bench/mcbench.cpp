@@ -9,7 +9,9 @@
 // piecewise-linear variant of Bjontegaard's BD-rate, VCEG-M33, 2001), so a codec cannot buy
 // size with error.
 //   mcbench [--qp 11] [--cl 7] [--ref-qp-min 6] [--ref-qp-max 16] [--samples 10000]
-//           [--json FILE] SEQUENCE...        (SEQUENCE: [name=]dir, glob or pattern)
+//           [--timing-repeats 5] [--json FILE] SEQUENCE...  (SEQUENCE: [name=]dir, glob, pattern)
+// Decode times are the fastest of --timing-repeats runs (in memory, frames kept), encode
+// times one run; the codec's encode time includes its closed-loop decode.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -39,6 +41,7 @@ namespace {
 struct Options {
   int qp = 11, cl = 7, ref_qp_min = 6, ref_qp_max = 16;
   uint32_t samples = 10000;
+  int timing_repeats = 5;  // decode times are the fastest of this many runs
   std::string json_path;
   std::vector<std::string> sequences;
 };
@@ -163,20 +166,24 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   }
   run.encode_seconds = seconds_since(start);
   run.bytes = sink.size();
+  const std::vector<uint8_t> stream = sink.take();
   std::vector<Mesh> decoded;
-  start = std::chrono::steady_clock::now();
-  {
-    MC_ASSIGN_OR_RETURN(Decoder decoder,
-                        Decoder::open(std::make_unique<fmt::MemorySource>(sink.take())));
+  run.decode_seconds = std::numeric_limits<double>::infinity();
+  for (int rep = 0; rep < opt.timing_repeats; ++rep) {
+    auto source = std::make_unique<fmt::MemorySource>(stream);  // the copy is not timed
+    start = std::chrono::steady_clock::now();
+    MC_ASSIGN_OR_RETURN(Decoder decoder, Decoder::open(std::move(source)));
     if (decoder.frame_count() != seq.frames.size())
       return internal_error("decoder reports " + std::to_string(decoder.frame_count()) +
                             " frames, encoded " + std::to_string(seq.frames.size()));
+    std::vector<Mesh> frames;
     for (uint32_t f = 0; f < decoder.frame_count(); ++f) {
       MC_ASSIGN_OR_RETURN(Mesh m, decoder.decode_frame(f));
-      decoded.push_back(std::move(m));
+      frames.push_back(std::move(m));
     }
+    run.decode_seconds = std::min(run.decode_seconds, seconds_since(start));
+    decoded = std::move(frames);
   }
-  run.decode_seconds = seconds_since(start);
   MC_ASSIGN_OR_RETURN(run.error, measure_error(seq, decoded, opt.samples));
   return run;
 }
@@ -204,12 +211,17 @@ StatusOr<DracoPoint> run_draco(const Sequence& seq, int qp, const Options& opt) 
   }
   p.encode_seconds = seconds_since(start);
   std::vector<Mesh> decoded;
-  start = std::chrono::steady_clock::now();
-  for (const std::vector<uint8_t>& bytes : payloads) {
-    MC_ASSIGN_OR_RETURN(Mesh m, decode_keyframe(bytes));
-    decoded.push_back(std::move(m));
+  p.decode_seconds = std::numeric_limits<double>::infinity();
+  for (int rep = 0; rep < opt.timing_repeats; ++rep) {
+    start = std::chrono::steady_clock::now();
+    std::vector<Mesh> frames;
+    for (const std::vector<uint8_t>& bytes : payloads) {
+      MC_ASSIGN_OR_RETURN(Mesh m, decode_keyframe(bytes));
+      frames.push_back(std::move(m));
+    }
+    p.decode_seconds = std::min(p.decode_seconds, seconds_since(start));
+    decoded = std::move(frames);
   }
-  p.decode_seconds = seconds_since(start);
   MC_ASSIGN_OR_RETURN(p.error, measure_error(seq, decoded, opt.samples));
   return p;
 }
@@ -393,6 +405,7 @@ int run(const Options& opt) {
   all["qp"] = opt.qp;
   all["cl"] = opt.cl;
   all["samples"] = opt.samples;
+  all["timing_repeats"] = opt.timing_repeats;
   all["sequences"] = nlohmann::ordered_json::array();
   int exit_code = 0;
   std::vector<Result> results;
@@ -436,6 +449,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 30));
   app.add_option("--samples", opt.samples, "area-weighted samples per frame for the errors")
       ->check(CLI::Range(0u, 1000000u));
+  app.add_option("--timing-repeats", opt.timing_repeats, "decode runs; the fastest is reported")
+      ->check(CLI::Range(1, 100));
   app.add_option("--json", opt.json_path, "also write the results as JSON");
   try {
     app.parse(argc, argv);
