@@ -1,0 +1,133 @@
+// The tools as a user runs them: exit codes (0 ok, 1 usage, 2 bad input, 3 corrupt stream),
+// atomic outputs (a failed run leaves no file), the report JSON fields, --frames ranges, and
+// glTF keyframes that carry the stream's Draco payload unchanged.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "codec/mesh_io.h"
+#include "format/file_io.h"
+
+namespace mc {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kTvmc = fs::path(MC_SHARED_DIR) / "corpus" / "real" / "tvmc-collision";
+
+int run(const std::string& command) {
+  const int status = std::system((command + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class ToolsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kTvmc)) GTEST_SKIP() << kTvmc << " is not there";
+    dir_ = fs::temp_directory_path() /
+           ("mc_tools_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    frames_ = (kTvmc / "mesh_000%d.obj").string();  // printf pattern: frames 0..9
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+  std::string frames_;
+};
+
+TEST_F(ToolsTest, EncodeReportInfoDecode) {
+  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --report " +
+                path("r.json")),
+            0);
+  std::ifstream in(path("r.json"));
+  const nlohmann::json report = nlohmann::json::parse(in);
+  ASSERT_EQ(report["frames"].size(), 10u);
+  for (const char* field : {"index", "type", "vertices", "triangles", "bytes", "draco_bytes"})
+    EXPECT_TRUE(report["frames"][0].contains(field)) << field;
+  EXPECT_EQ(report["frames"][0]["vertices"], 2992);
+  EXPECT_EQ(report["totals"]["bytes"].get<uint64_t>(), fs::file_size(path("a.mcs")));
+  EXPECT_GT(report["totals"]["draco_bytes"].get<uint64_t>(), 0u);
+
+  EXPECT_EQ(run(std::string(MCINFO) + " " + path("a.mcs") + " --check --json"), 0);
+  ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("out") +
+                " --frames 3:5 --format ply"),
+            0);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(path("out")))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"frame_0003.ply", "frame_0004.ply",
+                                             "frame_0005.ply"}));
+  auto mesh = read_mesh(path("out/frame_0004.ply"));
+  ASSERT_TRUE(mesh.ok()) << mesh.status().to_string();
+  EXPECT_EQ(mesh->vertex_count(), report["frames"][4]["decoded_vertices"].get<size_t>());
+}
+
+TEST_F(ToolsTest, DracoGlbCarriesTheKeyframePayload) {
+  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs")), 0);
+  ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("glb") +
+                " --format glb --draco --frames 2"),
+            0);
+  auto glb = read_mesh(path("glb/frame_0002.glb"));
+  ASSERT_TRUE(glb.ok()) << glb.status().to_string();
+  ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("obj") +
+                " --frames 2"),
+            0);
+  auto obj = read_mesh(path("obj/frame_0002.obj"));
+  ASSERT_TRUE(obj.ok());
+  EXPECT_EQ(glb->vertex_count(), obj->vertex_count());
+  EXPECT_EQ(glb->triangle_count(), obj->triangle_count());
+  // The GLB is little more than the Draco payload: no re-encoded, uncompressed copy.
+  auto info = fmt::read_file(path("a.mcs"));
+  ASSERT_TRUE(info.ok());
+  EXPECT_LT(fs::file_size(path("glb/frame_0002.glb")), 2 * info->size() / 10);
+}
+
+TEST_F(ToolsTest, UsageErrorsExitOne) {
+  EXPECT_EQ(run(std::string(MCENC)), 1);
+  EXPECT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --qp 40"), 1);
+  EXPECT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --bogus"), 1);
+  EXPECT_EQ(run(std::string(MCDEC) + " x.mcs"), 1);
+  EXPECT_FALSE(fs::exists(path("a.mcs")));
+}
+
+TEST_F(ToolsTest, BadInputExitsTwoAndLeavesNoOutput) {
+  {
+    std::ofstream bad(path("bad.obj"));
+    bad << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n";
+  }
+  EXPECT_EQ(run(std::string(MCENC) + " " + (kTvmc / "mesh_0000.obj").string() + " " +
+                path("bad.obj") + " -o " + path("a.mcs")),
+            2);
+  EXPECT_EQ(run(std::string(MCENC) + " " + path("missing_*.obj") + " -o " + path("a.mcs")), 2);
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename(), "bad.obj") << "left behind: " << e.path();
+}
+
+TEST_F(ToolsTest, CorruptStreamExitsThreeAndLeavesNoOutput) {
+  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs")), 0);
+  auto bytes = fmt::read_file(path("a.mcs"));
+  ASSERT_TRUE(bytes.ok());
+  std::vector<uint8_t> damaged = *bytes;
+  damaged[damaged.size() / 2] ^= 0xFF;  // inside a frame payload
+  ASSERT_TRUE(fmt::write_file_atomic(path("damaged.mcs"), damaged).ok());
+  EXPECT_EQ(run(std::string(MCDEC) + " " + path("damaged.mcs") + " -o " + path("out")), 3);
+  EXPECT_TRUE(!fs::exists(path("out")) || fs::is_empty(path("out")));
+  EXPECT_EQ(run(std::string(MCINFO) + " " + path("damaged.mcs") + " --check"), 3);
+  std::vector<uint8_t> truncated(bytes->begin(), bytes->begin() + long(bytes->size() / 3));
+  ASSERT_TRUE(fmt::write_file_atomic(path("truncated.mcs"), truncated).ok());
+  EXPECT_EQ(run(std::string(MCINFO) + " " + path("truncated.mcs")), 3);
+}
+
+}  // namespace
+}  // namespace mc
