@@ -4,9 +4,12 @@ target_link_libraries(mc_tool_common PUBLIC mc_base CLI11::CLI11 PRIVATE mc_warn
 target_include_directories(mc_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
 
 # codec tools: begin
-add_executable(mcenc mcenc.cpp)
-target_link_libraries(mcenc PRIVATE mc_codec mc_matcher mc_tool_common mc_warnings
-  nlohmann_json::nlohmann_json)
+# The decoding tools build without the matcher (and so without CGAL); the encoder needs it.
+if(MC_BUILD_MATCHER)
+  add_executable(mcenc mcenc.cpp)
+  target_link_libraries(mcenc PRIVATE mc_codec mc_matcher mc_tool_common mc_warnings
+    nlohmann_json::nlohmann_json)
+endif()
 add_executable(mcdec mcdec.cpp)
 target_link_libraries(mcdec PRIVATE mc_codec mc_tool_common mc_warnings)
 add_executable(mcinfo mcinfo.cpp)
