@@ -4,11 +4,14 @@
 // reading it and writing/reading it back as OBJ, PLY and GLB. Build in Release.
 //
 // Usage: bench_mesh_io [--size-mb N] [--tmp DIR] [corpus_dir...]
+// Rates are per CPU second of the benchmark thread (wall-clock rates in parentheses): the
+// development machine is shared, and wall time there mostly measures the neighbours.
 #include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -28,15 +31,25 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Best of `runs` timings of `f` (seconds).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
+
+// Best of `runs` timings of `f`, in CPU seconds of this thread: on a shared machine wall time
+// mostly measures the other processes. The best wall time is kept in `wall` for the record.
 template <typename F>
-double best_of(int runs, F&& f) {
-  double best = 1e300;
+double best_of(int runs, F&& f, double* wall = nullptr) {
+  double best = 1e300, best_wall = 1e300;
   for (int r = 0; r < runs; ++r) {
     const auto t = Clock::now();
+    const double c = thread_cpu_seconds();
     f();
-    best = std::min(best, seconds_since(t));
+    best = std::min(best, thread_cpu_seconds() - c);
+    best_wall = std::min(best_wall, seconds_since(t));
   }
+  if (wall) *wall = best_wall;
   return best;
 }
 
@@ -64,13 +77,14 @@ void bench_corpus(const fs::path& dir) {
     return;
   }
   size_t triangles = 0;
+  double wall = 0;
   const double ours = best_of(3, [&] {
     triangles = 0;
     for (const std::string& t : texts) {
       auto m = mc::read_obj_text(t, "bench");
       if (m.ok()) triangles += m->triangle_count();
     }
-  });
+  }, &wall);
   const double draco = best_of(3, [&] {
     for (const std::string& t : texts) {
       draco::DecoderBuffer buffer;
@@ -80,9 +94,11 @@ void bench_corpus(const fs::path& dir) {
       (void)decoder.DecodeFromBuffer(&buffer, &mesh);
     }
   });
-  std::printf("%-40s %3zu files %7.1f MB %9zu tris | read_obj_text %7.1f MB/s | draco::ObjDecoder %6.1f MB/s\n",
+  std::printf("%s: %zu files, %.1f MB, %zu triangles: read_obj_text %.1f MB/s (wall %.1f), "
+              "draco::ObjDecoder %.1f MB/s\n",
               dir.filename().string().c_str(), texts.size(), double(bytes) / 1e6, triangles,
-              double(bytes) / 1e6 / ours, double(bytes) / 1e6 / draco);
+              double(bytes) / 1e6 / ours, double(bytes) / 1e6 / wall,
+              double(bytes) / 1e6 / draco);
 }
 
 // std::from_chars(float) alone on 9-digit decimals, to see whether it needs a fast path.
@@ -111,7 +127,7 @@ void bench_from_chars() {
 
 // A wavy grid with 9-digit coordinates, about `target_mb` MB of OBJ text.
 std::string generate_obj(double target_mb) {
-  const size_t side = size_t(std::sqrt(target_mb * 1e6 / 95.0)) + 2;
+  const size_t side = size_t(std::sqrt(target_mb * 1e6 / 85.0)) + 2;
   std::string text;
   text.reserve(size_t(target_mb * 1.1e6));
   char line[128];
@@ -143,12 +159,14 @@ void bench_generated(double target_mb, const fs::path& tmp) {
   const std::string text = generate_obj(target_mb);
   const double mb = double(text.size()) / 1e6;
   mc::Mesh mesh;
+  double wall = 0;
   const double t_read = best_of(3, [&] {
     auto m = mc::read_obj_text(text, "generated.obj");
     if (m.ok()) mesh = std::move(m).value();
-  });
-  std::printf("generated OBJ %.1f MB, %zu vertices, %zu triangles: read_obj_text %.1f MB/s\n", mb,
-              mesh.vertex_count(), mesh.triangle_count(), mb / t_read);
+  }, &wall);
+  std::printf("generated OBJ %.1f MB, %zu vertices, %zu triangles: read_obj_text %.1f MB/s "
+              "(wall %.1f)\n", mb, mesh.vertex_count(), mesh.triangle_count(), mb / t_read,
+              mb / wall);
   struct Case {
     const char* ext;
     mc::Status (*write)(const std::string&, const mc::Mesh&);
@@ -172,7 +190,7 @@ void bench_generated(double target_mb, const fs::path& tmp) {
       tris = m.ok() ? m->triangle_count() : 0;
     });
     const double size = file_mb(path);
-    std::printf("  %s: %.1f MB, write %.2f s (%.1f MB/s), read_mesh %.2f s (%.1f MB/s)%s\n",
+    std::printf("  %s: %.1f MB, write %.2f CPU s (%.1f MB/s), read_mesh %.2f CPU s (%.1f MB/s)%s\n",
                 c.ext, size, t_write, size / t_write, t_back, size / t_back,
                 tris == mesh.triangle_count() ? "" : "  READ-BACK MISMATCH");
     fs::remove(path);
