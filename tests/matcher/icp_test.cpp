@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "tests/matcher/test_meshes.h"
 
@@ -163,6 +166,74 @@ TEST(Icp, OutliersAreRejected) {
   ASSERT_TRUE(r.ok());
   EXPECT_LE(r->inliers, sp->mesh.vertex_count());
   EXPECT_LT(rotation_angle_between(r->transform.rotation, truth.rotation) * 180 / M_PI, 0.5);
+}
+
+// The rigid motion that best maps points a_i to b_i (Kabsch / Umeyama without scale).
+RigidTransform kabsch(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  Vec3 ca = Vec3::Zero(), cb = Vec3::Zero();
+  for (size_t i = 0; i < a.size(); ++i) ca += a[i] / double(a.size()), cb += b[i] / double(b.size());
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < a.size(); ++i) h += (a[i] - ca) * (b[i] - cb).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+  RigidTransform x;
+  x.rotation = svd.matrixV() * d * svd.matrixU().transpose();
+  x.translation = cb - x.rotation * ca;
+  return x;
+}
+
+// Real motion: horse-gallop frames 1 and 2 share connectivity, so the vertices of a source
+// patch have known positions in the next frame, and their Kabsch fit is the best rigid motion
+// by correspondence. ICP from the seeds (which knows nothing of the ids) must find a motion
+// whose point-to-surface RMS, under ICP's own rejection rules, is no worse than 1.1 x that
+// fit's, and whose RMS over all pairs is within 2 x, for 90% of the patches (measured: at
+// most 1.07 and 1.73). The motion is not rigid and the surface slides along itself, so the
+// transforms need not be equal; ICP's robust optimum fits the rigid part and rejects the
+// rest, which is why the all-pairs RMS can be higher than the correspondence fit's.
+TEST(IcpCorpus, HorseGallopAgreesWithKnownCorrespondences) {
+  Surface a, b;
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/";
+  if (!test::read_obj(dir + "0001.obj", a) || !test::read_obj(dir + "0002.obj", b))
+    GTEST_SKIP() << "no horse-gallop in ../shared";
+  ASSERT_EQ(a.triangles, b.triangles);
+  const PatchContext ca = make_patch_context(a), cb = make_patch_context(b);
+  const PatchOptions opt{.area = 0.01 * a.area()};
+  int pairs = 0, good = 0, good_full = 0;
+  for (uint32_t i = 0; i < 40; ++i) {
+    const SurfacePoint seed{(i * 7919u) % uint32_t(a.triangle_count()), 0.3, 0.3};
+    auto sp = extract_patch(a, ca, seed, opt);
+    auto tp = extract_patch(b, cb, seed, target_options(opt));
+    ASSERT_TRUE(sp.ok() && tp.ok());
+    if (!sp->valid() || !tp->valid()) continue;
+    ++pairs;
+    std::vector<Vec3> next;
+    for (uint32_t v : sp->vertex_ids) next.push_back(b.positions[v]);
+    const RigidTransform truth = kabsch(sp->mesh.positions, next);
+    auto r = icp_from_seeds(*sp, *tp);
+    ASSERT_TRUE(r.ok());
+    // Both transforms measured the same way, with ICP's own rejection rules (its objective),
+    // and with every pair kept but those overhanging the target's boundary (full RMS).
+    IcpOptions own, full;
+    own.max_iterations = full.max_iterations = 0;
+    full.outlier_factor = 1e9;
+    full.max_normal_angle_deg = 180;
+    auto own_truth = icp_align(sp->mesh, tp->mesh, truth, own);
+    auto own_icp = icp_align(sp->mesh, tp->mesh, r->transform, own);
+    auto full_truth = icp_align(sp->mesh, tp->mesh, truth, full);
+    auto full_icp = icp_align(sp->mesh, tp->mesh, r->transform, full);
+    ASSERT_TRUE(own_truth.ok() && own_icp.ok() && full_truth.ok() && full_icp.ok());
+    const double own_ratio = own_icp->rms_point / own_truth->rms_point;
+    const double full_ratio = full_icp->rms_point / full_truth->rms_point;
+    good += own_ratio <= 1.1;
+    good_full += full_ratio <= 2.0;
+    if (own_ratio > 1.1 || full_ratio > 2.0)
+      std::printf("seed %u: rms ratio icp / known fit: %.2f own, %.2f full\n", i, own_ratio,
+                  full_ratio);
+  }
+  EXPECT_GE(pairs, 36);
+  EXPECT_GE(good, (9 * pairs + 9) / 10) << "of " << pairs;
+  EXPECT_GE(good_full, (9 * pairs + 9) / 10) << "of " << pairs;
 }
 
 TEST(Icp, BadInputsAreErrors) {

@@ -5,10 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <string>
 
 #include "matcher/manifold.h"
@@ -247,34 +244,12 @@ TEST(PatchExtract, MaxTrianglesCapsGrowth) {
   EXPECT_LE(p->triangle_ids.size(), 50u + 64u);  // plus at most one filled hole
 }
 
-// A tiny OBJ reader (v and f lines, polygons fanned) for the corpus test.
-bool read_obj(const std::filesystem::path& path, Surface& s) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "v") {
-      Vec3 p;
-      ls >> p.x() >> p.y() >> p.z();
-      s.positions.push_back(p);
-    } else if (tag == "f") {
-      std::vector<uint32_t> f;
-      for (std::string w; ls >> w;) f.push_back(uint32_t(std::stoul(w.substr(0, w.find('/'))) - 1));
-      for (size_t k = 2; k < f.size(); ++k) s.triangles.push_back({f[0], f[k - 1], f[k]});
-    }
-  }
-  return true;
-}
-
 // Patches all over a real mesh with an open boundary and thin parts (legs, ears, tail, where
 // a 1%-area geodesic disk wraps around into an annulus: 45 of these 200 seeds without
 // shrink_to_disk): every extraction yields a disk or a counted reason, almost all a disk.
 TEST(PatchExtractCorpus, HorseGallopPatchesAreDisks) {
   Surface s;
-  if (!read_obj(std::filesystem::path(MC_SHARED_DIR) / "corpus/real/horse-gallop/0001.obj", s))
+  if (!test::read_obj(std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/0001.obj", s))
     GTEST_SKIP() << "no horse-gallop in ../shared";
   const PatchContext ctx = make_patch_context(s);
   const PatchOptions opt{.area = 0.01 * s.area()};

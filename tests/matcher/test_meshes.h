@@ -138,3 +138,34 @@ inline Surface lumpy_sphere(int rings, int segments) {
 }
 
 }  // namespace mc::match::test
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace mc::match::test {
+
+// A tiny OBJ reader for corpus tests (v and f lines; "f a/b/c" indices; polygons fanned).
+// Returns false when the file cannot be opened (tests then skip).
+inline bool read_obj(const std::string& path, Surface& s) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Vec3 p;
+      ls >> p.x() >> p.y() >> p.z();
+      s.positions.push_back(p);
+    } else if (tag == "f") {
+      std::vector<uint32_t> f;
+      for (std::string w; ls >> w;) f.push_back(uint32_t(std::stoul(w.substr(0, w.find('/'))) - 1));
+      for (size_t k = 2; k < f.size(); ++k) s.triangles.push_back({f[0], f[k - 1], f[k]});
+    }
+  }
+  return true;
+}
+
+}  // namespace mc::match::test
