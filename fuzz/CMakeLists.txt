@@ -8,6 +8,14 @@ target_link_libraries(container_fuzz_replay PRIVATE mc_format mc_warnings)
 add_test(NAME container_fuzz_replay
          COMMAND container_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/container)
 
+# The decoder target (container + Draco keyframes), replayed over the container corpus, the
+# golden streams and its own seeds.
+add_executable(decoder_fuzz_replay decoder_fuzz.cpp container_fuzz_replay.cpp)
+target_link_libraries(decoder_fuzz_replay PRIVATE mc_codec mc_format mc_warnings)
+add_test(NAME decoder_fuzz_replay
+         COMMAND decoder_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/container
+                 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/decoder ${PROJECT_SOURCE_DIR}/corpus/golden/v1.0)
+
 # Seed corpus generator (run by hand: make_container_corpus fuzz/corpus/container).
 add_executable(make_container_corpus EXCLUDE_FROM_ALL make_container_corpus.cpp)
 target_link_libraries(make_container_corpus PRIVATE mc_format mc_warnings)
@@ -28,4 +36,16 @@ if(MC_BUILD_FUZZERS)
   target_link_libraries(container_fuzz PRIVATE mc_base mc_warnings zstd::libzstd_shared)
   target_compile_options(container_fuzz PRIVATE ${mc_fuzz_flags})
   target_link_options(container_fuzz PRIVATE ${mc_fuzz_flags})
+
+  # The decoding path: format/ again plus the codec's decoder sources, instrumented; Draco
+  # itself is the system library (not instrumented, but its crashes and over-reads into our
+  # buffers still show).
+  set(mc_decoder_sources ${PROJECT_SOURCE_DIR}/codec/mesh.cpp
+      ${PROJECT_SOURCE_DIR}/codec/keyframe_codec.cpp ${PROJECT_SOURCE_DIR}/codec/decoder.cpp)
+  add_executable(decoder_fuzz decoder_fuzz.cpp ${mc_format_sources} ${mc_decoder_sources})
+  target_include_directories(decoder_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(decoder_fuzz PRIVATE mc_base mc_warnings zstd::libzstd_shared
+    draco::draco)
+  target_compile_options(decoder_fuzz PRIVATE ${mc_fuzz_flags})
+  target_link_options(decoder_fuzz PRIVATE ${mc_fuzz_flags})
 endif()

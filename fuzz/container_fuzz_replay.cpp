@@ -1,5 +1,6 @@
-// Replays files through the container fuzz target without libFuzzer, so the committed corpus
-// (fuzz/corpus/container) runs under ctest in every build. Usage:
+// Replays files through a fuzz target without libFuzzer, so the committed corpus
+// (fuzz/corpus/container) runs under ctest in every build. Linked with container_fuzz.cpp it
+// is container_fuzz_replay, with decoder_fuzz.cpp decoder_fuzz_replay. Usage:
 //   container_fuzz_replay <file or directory>...
 // Exits 1 when no input file was found, or when a file's name states an expectation the reader
 // does not meet: "valid_*" must open and read every frame; "truncated_*", "flipped_*" and
