@@ -81,39 +81,180 @@ void run_side(const Surface& s, const SeedOptions& o, Side& out) {
 }
 
 // Shell indices per region whose |K| >= K_min.
-std::vector<std::vector<uint32_t>> curved_by_region(const Side& side, int regions, double k_min) {
+// Only voxels whose centre lies within `near` of the surface take part, so that compared
+// descriptors see the surface at the same offset from their centre.
+std::vector<std::vector<uint32_t>> curved_by_region(const Side& side, int regions, double k_min,
+                                                    double near) {
   std::vector<std::vector<uint32_t>> out(size_t(regions) * regions * regions);
   for (size_t i = 0; i < side.curvature.size(); ++i)
-    if (std::abs(side.curvature[i]) >= k_min) out[size_t(side.region[i])].push_back(uint32_t(i));
+    if (std::abs(side.curvature[i]) >= k_min && side.anchors[i].distance <= near)
+      out[size_t(side.region[i])].push_back(uint32_t(i));
   return out;
 }
 
-void match_regions(const Side& src, const Side& tgt, const SeedOptions& o, SeedResult& r) {
-  const auto s_by = curved_by_region(src, o.regions, o.min_curvature);
-  const auto t_by = curved_by_region(tgt, o.regions, o.min_curvature);
-  for (size_t reg = 0; reg < s_by.size(); ++reg) {
-    double best = std::numeric_limits<double>::infinity();
-    uint32_t bs = 0, bt = 0;
-    for (uint32_t i : s_by[reg])
-      for (uint32_t j : t_by[reg]) {
-        const double e = descriptor_distance(src.descriptors.of(i), tgt.descriptors.of(j));
-        if (e < best) {
-          best = e;
-          bs = i;
-          bt = j;
-        }
+// Weight of each spectrum entry: one over its mean on both shells, so that every entry of A
+// counts alike in E whatever its typical size.
+std::vector<float> entry_weights(const Descriptors& a, const Descriptors& b) {
+  std::vector<double> sum(a.width(), 0.0);
+  for (const Descriptors* d : {&a, &b})
+    for (size_t i = 0; i < d->size(); ++i)
+      for (size_t k = 0; k < d->width(); ++k) sum[k] += d->of(i)[k];
+  std::vector<float> w(a.width(), 1.0f);
+  const double n = double(a.size() + b.size());
+  for (size_t k = 0; k < w.size(); ++k)
+    if (sum[k] > 0.0) w[k] = float(n / sum[k]);
+  return w;
+}
+
+double weighted_distance(std::span<const float> a, std::span<const float> b,
+                         std::span<const float> w) {
+  double e = 0.0;
+  for (size_t k = 0; k < w.size(); ++k) e += w[k] * std::abs(a[k] - b[k]);
+  return e;
+}
+
+// Target candidates for a source region: the curved target voxels of the regions within
+// `margin` regions of it (margin 0: the same region, as in the thesis).
+std::vector<uint32_t> search_set(const std::vector<std::vector<uint32_t>>& by, int region,
+                                 int regions, int margin) {
+  const int rx = region % regions, ry = (region / regions) % regions, rz = region / (regions * regions);
+  std::vector<uint32_t> out;
+  for (int z = std::max(0, rz - margin); z <= std::min(regions - 1, rz + margin); ++z)
+    for (int y = std::max(0, ry - margin); y <= std::min(regions - 1, ry + margin); ++y)
+      for (int x = std::max(0, rx - margin); x <= std::min(regions - 1, rx + margin); ++x) {
+        const auto& v = by[size_t(x + regions * (y + regions * z))];
+        out.insert(out.end(), v.begin(), v.end());
       }
-    if (!std::isfinite(best)) continue;
-    SeedPair p;
-    p.source_voxel = src.grid.shell[bs];
-    p.target_voxel = tgt.grid.shell[bt];
-    p.source = src.anchors[bs];
-    p.target = tgt.anchors[bt];
-    p.distance = best;
-    p.source_curvature = src.curvature[bs];
-    p.target_curvature = tgt.curvature[bt];
-    p.region = int(reg);
-    r.seeds.push_back(p);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct Candidate {
+  uint32_t source = 0, target = 0;
+  double distance = std::numeric_limits<double>::infinity();
+  double ratio = std::numeric_limits<double>::infinity();
+};
+
+// Best target of source voxel i, and the ratio of its E to the best E among targets farther
+// than `exclusion` from it (Lowe's distinctiveness test: a source voxel whose look-alikes are
+// spread over the target is no seed).
+Candidate best_target(const Side& src, const Side& tgt, uint32_t i,
+                      const std::vector<uint32_t>& targets, double exclusion,
+                      std::span<const float> w) {
+  Candidate c;
+  c.source = i;
+  for (uint32_t j : targets) {
+    const double e = weighted_distance(src.descriptors.of(i), tgt.descriptors.of(j), w);
+    if (e < c.distance) {
+      c.distance = e;
+      c.target = j;
+    }
+  }
+  if (!std::isfinite(c.distance)) return c;
+  const Vec3 at = tgt.grid.center(tgt.grid.shell[c.target]);
+  double second = std::numeric_limits<double>::infinity();
+  for (uint32_t j : targets) {
+    if ((tgt.grid.center(tgt.grid.shell[j]) - at).norm() <= exclusion) continue;
+    second = std::min(second, weighted_distance(src.descriptors.of(i), tgt.descriptors.of(j), w));
+  }
+  c.ratio = std::isfinite(second) && second > 0 ? c.distance / second : 0.0;
+  return c;
+}
+
+SeedPair make_pair(const Side& src, const Side& tgt, const Candidate& c, int region) {
+  SeedPair p;
+  p.source_voxel = src.grid.shell[c.source];
+  p.target_voxel = tgt.grid.shell[c.target];
+  p.source = src.anchors[c.source];
+  p.target = tgt.anchors[c.target];
+  p.distance = c.distance;
+  p.source_curvature = src.curvature[c.source];
+  p.target_curvature = tgt.curvature[c.target];
+  p.region = region;
+  return p;
+}
+
+// The most distinctive candidates of one region, at most `keep`, best first.
+std::vector<Candidate> region_candidates(const Side& src, const Side& tgt,
+                                         const std::vector<uint32_t>& sources,
+                                         const std::vector<uint32_t>& targets,
+                                         const SeedOptions& o, std::span<const float> w) {
+  const double exclusion = o.exclusion_voxels * tgt.grid.voxel_size;
+  std::vector<Candidate> out;
+  for (uint32_t i : sources) {
+    const Candidate c = best_target(src, tgt, i, targets, exclusion, w);
+    if (std::isfinite(c.distance) && c.ratio <= o.max_ratio) out.push_back(c);
+  }
+  const bool by_ratio = o.max_ratio < 1.0;
+  std::sort(out.begin(), out.end(), [by_ratio](const Candidate& x, const Candidate& y) {
+    if (by_ratio && x.ratio != y.ratio) return x.ratio < y.ratio;
+    if (x.distance != y.distance) return x.distance < y.distance;
+    return x.source < y.source;
+  });
+  if (out.size() > size_t(std::max(1, o.candidates_per_region)))
+    out.resize(size_t(std::max(1, o.candidates_per_region)));
+  return out;
+}
+
+// Pairwise distance consistency (as in Leordeanu & Hebert, "A spectral technique for
+// correspondence problems using pairwise constraints", ICCV 2005, solved greedily): two
+// candidates agree when their source-source and target-target distances differ by at most
+// `tolerance`. Starting from the candidate that agrees with the most others, candidates join
+// in order of agreement if they agree with every member; returns the members.
+std::vector<size_t> consistent_set(const Side& src, const Side& tgt,
+                                   const std::vector<Candidate>& all, double tolerance) {
+  const size_t n = all.size();
+  std::vector<uint8_t> agree(n * n, 0);
+  std::vector<int> votes(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      const double ds = (src.anchors[all[i].source].position - src.anchors[all[j].source].position).norm();
+      const double dt = (tgt.anchors[all[i].target].position - tgt.anchors[all[j].target].position).norm();
+      if (std::abs(ds - dt) > tolerance) continue;
+      agree[i * n + j] = agree[j * n + i] = 1;
+      ++votes[i];
+      ++votes[j];
+    }
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return votes[a] > votes[b]; });
+  std::vector<size_t> members;
+  for (size_t c : order) {
+    bool ok = true;
+    for (size_t m : members) ok = ok && agree[c * n + m];
+    if (ok) members.push_back(c);
+  }
+  return members;
+}
+
+void match_regions(const Side& src, const Side& tgt, const SeedOptions& o, SeedResult& r) {
+  const double near = o.near_surface_voxels * src.grid.voxel_size;
+  const auto s_by = curved_by_region(src, o.regions, o.min_curvature, near);
+  const auto t_by = curved_by_region(tgt, o.regions, o.min_curvature, near);
+  const std::vector<float> w = entry_weights(src.descriptors, tgt.descriptors);
+  std::vector<Candidate> all;
+  std::vector<int> region_of;
+  for (size_t reg = 0; reg < s_by.size(); ++reg) {
+    if (s_by[reg].empty()) continue;
+    const std::vector<uint32_t> targets = search_set(t_by, int(reg), o.regions, o.search_margin);
+    for (const Candidate& c : region_candidates(src, tgt, s_by[reg], targets, o, w)) {
+      all.push_back(c);
+      region_of.push_back(int(reg));
+    }
+  }
+  std::vector<size_t> keep;
+  if (o.consistency_voxels > 0.0) {
+    keep = consistent_set(src, tgt, all, o.consistency_voxels * src.grid.voxel_size);
+    std::sort(keep.begin(), keep.end());
+  } else {
+    for (size_t i = 0; i < all.size(); ++i) keep.push_back(i);
+  }
+  // One seed per region: its first kept candidate (candidates are in order of preference).
+  int last = -1;
+  for (size_t i : keep) {
+    if (region_of[i] == last) continue;
+    last = region_of[i];
+    r.seeds.push_back(make_pair(src, tgt, all[i], region_of[i]));
   }
 }
 

@@ -6,10 +6,16 @@
 // split into regions x regions x regions local regions relative to its own bounding box
 // (ch. 6: 1/4 of the grid per axis). Every shell voxel is tied to the closest point of the
 // surface to its centre (triangle + barycentrics, the improvement §4.1 suggests over the
-// closest vertex, which is reported too) and to the Gaussian curvature there. In each region,
-// among the source and target shell voxels whose |K| >= K_min, the pair with the lowest
-// E_{k,l} (eq. 3.17) is the region's seed pair; regions without curved voxels on both sides
-// give none, so flat regions never seed (Figs. 3.7-3.8).
+// closest vertex, which is reported too) and to the Gaussian curvature there. Candidates are
+// the shell voxels with |K| >= K_min (so flat regions never seed, Figs. 3.7-3.8) whose centre
+// is near the surface. The thesis then takes, per region, the pair with the lowest E_{k,l}
+// (eq. 3.17); measured on a re-tessellated rigid pair that gives 6 correct pairs of 53, as
+// smooth surfaces have many look-alike voxels. So three steps are added (spec/MATCHING.md):
+// E weighs every spectrum entry by one over its mean; a region proposes its most distinctive
+// pairs (Lowe's ratio of best to second-best E away from the best, "Distinctive image
+// features from scale-invariant keypoints", IJCV 2004), searching the target in the same and
+// the adjacent regions; and only a set of pairs that agree on pairwise distances is kept
+// (greedy form of Leordeanu & Hebert, ICCV 2005), one pair per region.
 //
 // Deterministic: the two meshes are processed on separate threads, each independently; ties
 // are broken by the lowest voxel indices.
@@ -32,6 +38,24 @@ struct SeedOptions {
   CurvatureOptions curvature;  // length_unit is replaced by the pair's box diagonal
   int regions = 4;             // local regions per axis (ch. 6: 1/4 of the grid per axis)
   double min_curvature = 1.0;  // K_min (ch. 6) applied to K · D², D the pair's box diagonal
+  // Target regions searched for a source region: those within this many regions (0: the same
+  // region only, as in the thesis).
+  int search_margin = 1;
+  // Distinctiveness (not in the thesis): a source voxel seeds only when its best E is at most
+  // max_ratio times the best E of targets farther than exclusion_voxels from the best one;
+  // the region's seed is then the most distinctive pair. max_ratio >= 1 turns it off and
+  // picks the lowest E, as the thesis does.
+  double max_ratio = 0.8;
+  double exclusion_voxels = 3.0;
+  // Only shell voxels whose centre is within this many voxels of the surface are matched, so
+  // that compared descriptors see the surface at the same offset (not in the thesis).
+  double near_surface_voxels = 0.3;
+  // Geometric consistency (not in the thesis): each region proposes its candidates_per_region
+  // most distinctive pairs; the largest set found greedily whose pairwise source and target
+  // distances agree within consistency_voxels is kept, one pair per region. <= 0 turns it
+  // off (each region's first candidate).
+  int candidates_per_region = 20;
+  double consistency_voxels = 1.0;
   int threads = 2;             // 1: both meshes on the calling thread; >= 2: one each
 };
 

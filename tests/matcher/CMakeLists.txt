@@ -9,6 +9,7 @@ mc_add_test(NAME icp_test SOURCES icp_test.cpp LIBS mc_matcher)
 mc_add_test(NAME voxelize_test SOURCES voxelize_test.cpp LIBS mc_matcher)
 mc_add_test(NAME gabor_descriptors_test SOURCES gabor_descriptors_test.cpp LIBS mc_matcher)
 mc_add_test(NAME curvature_test SOURCES curvature_test.cpp LIBS mc_matcher)
+mc_add_test(NAME seed_points_test SOURCES seed_points_test.cpp LIBS mc_matcher)
 # matcher-I: end
 mc_add_test(NAME parameterize_test SOURCES parameterize_test.cpp LIBS mc_matcher)
 mc_add_test(NAME laplacian_align_test SOURCES laplacian_align_test.cpp LIBS mc_matcher)
