@@ -25,3 +25,11 @@ if(MC_BUILD_MATCHER)
     nlohmann_json::nlohmann_json)
 endif()
 # mcbench: end
+
+# patch-pair: begin (bench_patch_pair: one seed pair to a validated patch pair, thesis ch. 4)
+if(MC_BUILD_MATCHER)
+  add_executable(bench_patch_pair bench_patch_pair.cpp)
+  target_link_libraries(bench_patch_pair PRIVATE mc_matcher mc_codec mc_warnings)
+  target_compile_definitions(bench_patch_pair PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
+endif()
+# patch-pair: end

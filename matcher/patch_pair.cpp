@@ -5,6 +5,7 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <unordered_map>
@@ -37,6 +38,20 @@ std::array<double, 2> closest_on_triangle(const Vec3& p, const Vec3& a, const Ve
 }
 
 namespace {
+
+// Adds the time since construction (or the last lap) to a counter, in milliseconds.
+class Lap {
+ public:
+  Lap() : last_(std::chrono::steady_clock::now()) {}
+  void to(double& counter) {
+    const auto now = std::chrono::steady_clock::now();
+    counter += std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_;
+};
 
 struct Cloud {
   const std::vector<Vec3>* points;
@@ -134,21 +149,27 @@ Status trim_target(const Surface& target_mesh, PatchPair& pair) {
 // Steps 2-5 for one target patch. Returns false (with pair.reason) when the pair is invalid.
 StatusOr<bool> try_target(const Surface& target_mesh, const PairOptions& options,
                           PatchPair& pair) {
+  Lap lap;
   MC_ASSIGN_OR_RETURN(pair.icp, icp_from_seeds(pair.source, pair.target, options.icp));
+  lap.to(pair.timings.icp);
   if (!pair.icp.converged) return pair.reason = "icp_not_converged", false;
   pair.source_aligned = transformed(pair.source.mesh, pair.icp.transform);
   auto target_param = parameterize(pair.target.mesh, options.param);
+  lap.to(pair.timings.parametrize);
   if (!target_param.ok())  // a failed flattening makes the pair invalid, not the call
     return pair.reason = "target_parametrization: " + target_param.status().message(), false;
   pair.target_param = std::move(target_param).value();
   MC_ASSIGN_OR_RETURN(pair.aligned, align_source(pair, options.align));
+  lap.to(pair.timings.align);
   const double tol = options.contact_tolerance * uv_extent(pair.target_param.uv);
   pair.validation = validate_pair({&pair.source_aligned, pair.aligned.uv, pair.source_param.boundary},
                                   {&pair.target.mesh, pair.target_param.uv, pair.target_param.boundary},
                                   tol);
+  lap.to(pair.timings.validate);
   if (!pair.validation.valid())
     return pair.reason = std::string(pair_reject_name(pair.validation.reject)), false;
   if (options.trim_target) MC_RETURN_IF_ERROR(trim_target(target_mesh, pair));
+  lap.to(pair.timings.validate);
   return true;
 }
 
@@ -158,13 +179,16 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
                                const PairOptions& options, std::span<const uint8_t> source_excluded,
                                std::span<const uint8_t> target_excluded) {
   PatchPair pair;
+  Lap lap;
   MC_ASSIGN_OR_RETURN(pair.source, extract_patch(source_mesh, source_ctx, source_seed,
                                                  options.patch, source_excluded));
+  lap.to(pair.timings.extract);
   if (!pair.source.valid()) {
     pair.reason = "source_patch: " + std::string(patch_reject_name(pair.source.reject));
     return pair;
   }
   auto source_param = parameterize(pair.source.mesh, options.param);
+  lap.to(pair.timings.parametrize);
   if (!source_param.ok()) {
     pair.reason = "source_parametrization: " + source_param.status().message();
     return pair;
@@ -175,6 +199,7 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
     pair.attempts = attempt + 1;
     MC_ASSIGN_OR_RETURN(pair.target, extract_patch(target_mesh, target_ctx, target_seed,
                                                    target_opts, target_excluded));
+    lap.to(pair.timings.extract);
     target_opts.area *= options.expansion_factor;
     target_opts.radius *= std::sqrt(options.expansion_factor);
     if (!pair.target.valid()) {
@@ -182,19 +207,23 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
       continue;
     }
     MC_ASSIGN_OR_RETURN(const bool ok, try_target(target_mesh, options, pair));
+    lap = Lap();
     if (!ok) continue;
     pair.reason.clear();
     pair.valid = true;
     break;
   }
   if (!pair.valid) return pair;
+  lap = Lap();
   MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv,
                                               pair.target.mesh, pair.target_param.uv));
+  lap.to(pair.timings.error);
   if (options.build_map) {
     MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
                                                        pair.target_param.uv,
                                                        pair.target.mesh.triangles));
     pair.map.emplace(std::move(map));
+    lap.to(pair.timings.map);
   }
   return pair;
 }

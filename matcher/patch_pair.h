@@ -42,6 +42,12 @@ struct PairOptions {
   bool build_map = true;            // fill PatchPair::map
 };
 
+// Wall time of each stage of one match_patch_pair call, summed over target attempts (ms).
+struct PairTimings {
+  double extract = 0, icp = 0, parametrize = 0, align = 0, validate = 0, error = 0, map = 0;
+  double total() const { return extract + icp + parametrize + align + validate + error + map; }
+};
+
 struct PatchPair {
   Patch source, target;          // in their own meshes' coordinates (target possibly trimmed)
   Surface source_aligned;        // source patch moved by icp.transform
@@ -52,6 +58,7 @@ struct PatchPair {
   PairValidation validation;
   PatchError error;
   std::optional<PatchMap> map;
+  PairTimings timings;
   int attempts = 0;              // target extractions tried
   uint32_t trimmed_target_triangles = 0;
   bool valid = false;

@@ -17,6 +17,14 @@ target_link_libraries(mcinfo PRIVATE mc_codec mc_tool_common mc_warnings
   nlohmann_json::nlohmann_json)
 # codec tools: end
 
+# mcmatch-pair: begin (the `pair` subcommand of mcmatch, tools/mcmatch_pair.cpp)
+if(MC_BUILD_MATCHER)
+  add_library(mc_mcmatch_pair STATIC mcmatch_pair.cpp)
+  target_link_libraries(mc_mcmatch_pair PUBLIC mc_tool_common CLI11::CLI11 PRIVATE mc_codec
+    mc_matcher mc_warnings nlohmann_json::nlohmann_json)
+endif()
+# mcmatch-pair: end
+
 # mcmatch: begin
 # mcmatch: end
 

@@ -1,0 +1,144 @@
+// bench_patch_pair: one seed pair -> validated patch pair, from extraction to error (thesis
+// ch. 4: §4.1 extraction and ICP, §4.2 parametrization, alignment and validation, §4.3
+// error), per stage, on one core. Target (issue 5): one ~500-triangle patch pair in <= 20 ms.
+// Also compares the parametrization methods on corpus patches (injective rate, distortion,
+// time) and per method the pair outcome (valid rate, Laplacian vs fallback, error).
+//
+// Usage: bench_patch_pair [frame_a.obj frame_b.obj] [--seeds N] [--triangles T]
+//   (default: ../shared/corpus/real/horse-gallop/0001.obj and 0002.obj, 40 seeds, 500)
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "codec/mesh_io.h"
+#include "matcher/patch_pair.h"
+#include "matcher/preprocess.h"
+
+namespace {
+
+using namespace mc::match;
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+bool load(const std::string& path, Surface& out) {
+  auto mesh = mc::read_mesh(path);
+  if (!mesh.ok()) return std::fprintf(stderr, "%s\n", mesh.status().to_string().c_str()), false;
+  auto clean = preprocess(mesh->positions, mesh->triangles);
+  if (!clean.ok()) return std::fprintf(stderr, "%s\n", clean.status().to_string().c_str()), false;
+  out = std::move(clean->surface);
+  return true;
+}
+
+std::vector<uint32_t> seeds_of(const Surface& s, int n) {
+  std::vector<uint32_t> seeds;
+  for (int k = 0; k < n; ++k) seeds.push_back(uint32_t((uint64_t(k) * 7919u) % s.triangle_count()));
+  return seeds;
+}
+
+// Stage times of valid pairs (median over seeds).
+void bench_pairs(const Surface& a, const Surface& b, const std::vector<uint32_t>& seeds,
+                 const PairOptions& o, const char* label) {
+  const PatchContext ca = make_patch_context(a), cb = make_patch_context(b);
+  std::vector<double> total, ex, icp, par, al, val, err, map, tris_s, tris_t, erel;
+  int valid = 0, fallback = 0;
+  for (uint32_t t : seeds) {
+    const SurfacePoint seed{t, 1.0 / 3, 1.0 / 3};
+    const double t0 = now_ms();
+    auto pair = match_patch_pair(a, ca, seed, b, cb, seed, o);
+    const double t1 = now_ms();
+    if (!pair.ok() || !pair->valid) continue;
+    ++valid;
+    if (pair->aligned.steps == 0) ++fallback;
+    const PairTimings& tm = pair->timings;
+    total.push_back(t1 - t0), ex.push_back(tm.extract), icp.push_back(tm.icp);
+    par.push_back(tm.parametrize), al.push_back(tm.align), val.push_back(tm.validate);
+    err.push_back(tm.error), map.push_back(tm.map);
+    tris_s.push_back(double(pair->source.mesh.triangle_count()));
+    tris_t.push_back(double(pair->target.mesh.triangle_count()));
+    erel.push_back(pair->error.e_tot_relative);
+  }
+  std::printf("%-24s valid %2d/%zu  fallback-align %2d  median: total %6.2f ms | extract %5.2f "
+              "icp %5.2f param %5.2f align %5.2f validate %5.2f error %5.2f map %5.2f | "
+              "tris %4.0f/%4.0f  E_rel %.2e\n",
+              label, valid, seeds.size(), fallback, median(total), median(ex), median(icp),
+              median(par), median(al), median(val), median(err), median(map), median(tris_s),
+              median(tris_t), median(erel));
+}
+
+// Parametrization methods on the source patches alone (no fallback).
+void bench_methods(const Surface& a, const std::vector<uint32_t>& seeds, double area) {
+  const PatchContext ca = make_patch_context(a);
+  PatchOptions po;
+  po.area = area;
+  std::vector<Patch> patches;
+  for (uint32_t t : seeds) {
+    auto p = extract_patch(a, ca, {t, 1.0 / 3, 1.0 / 3}, po);
+    if (p.ok() && p->valid()) patches.push_back(std::move(p).value());
+  }
+  std::printf("\nparametrization on %zu disk patches (no fallback):\n", patches.size());
+  std::printf("%-24s %9s %10s %10s %9s\n", "method", "injective", "angle", "area", "ms");
+  for (ParamMethod m : kAllParamMethods) {
+    int ok = 0;
+    std::vector<double> angle, areas, ms;
+    for (const Patch& p : patches) {
+      const double t0 = now_ms();
+      auto r = parameterize(p.mesh, {m, m});
+      ms.push_back(now_ms() - t0);
+      if (!r.ok()) continue;
+      ++ok;
+      const Distortion d = param_distortion(p.mesh, r->uv);
+      angle.push_back(d.angle), areas.push_back(d.area);
+    }
+    std::printf("%-24s %4d/%-4zu %10.3f %10.3f %9.3f\n", std::string(param_method_name(m)).c_str(),
+                ok, patches.size(), median(angle), median(areas), median(ms));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string fa = std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/0001.obj";
+  std::string fb = std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/0002.obj";
+  int n = 40;
+  double triangles = 500;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+      n = std::max(1, std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--triangles") && i + 1 < argc) {
+      triangles = std::max(10.0, std::atof(argv[++i]));
+    } else {
+      files.push_back(argv[i]);
+    }
+  }
+  if (files.size() == 2) fa = files[0], fb = files[1];
+  Surface a, b;
+  if (!load(fa, a) || !load(fb, b)) return 2;
+  const std::vector<uint32_t> seeds = seeds_of(a, n);
+  PairOptions o;
+  o.patch.area = triangles * a.area() / double(a.triangle_count());
+  std::printf("%s -> %s: %zu / %zu triangles, source patch area for ~%.0f triangles\n",
+              fa.c_str(), fb.c_str(), a.triangle_count(), b.triangle_count(), triangles);
+  bench_pairs(a, b, seeds, o, "pair (mean_value)");
+  for (ParamMethod m : {ParamMethod::kTutte, ParamMethod::kCgalDiscreteAuthalic,
+                        ParamMethod::kCgalLscm, ParamMethod::kCgalArap}) {
+    o.param = {m, ParamMethod::kMeanValue};
+    bench_pairs(a, b, seeds, o, (std::string("pair (") + std::string(param_method_name(m)) + ")").c_str());
+  }
+  bench_methods(a, seeds, o.patch.area);
+  return 0;
+}
