@@ -138,6 +138,7 @@ TEST(PatchPair, GenusOneRegionIsRejectedWithReason) {
   const PatchContext ctx = make_patch_context(torus);
   PairOptions o;
   o.patch.area = 2.0 * torus.area();  // grows over the whole handle
+  o.patch.trim = false;               // validate only: the handle must be reported
   auto pair = match_patch_pair(torus, ctx, {5, 0.3, 0.3}, torus, ctx, {5, 0.3, 0.3}, o);
   ASSERT_TRUE(pair.ok()) << pair.status().to_string();
   EXPECT_FALSE(pair->valid);
