@@ -9,7 +9,7 @@ PACKAGES=(
   libdraco-dev draco     # keyframes; draco_encoder for the reference sizes
   libtinygltf-dev nlohmann-json3-dev  # glTF/GLB reading and writing, JSON
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libnanoflann-dev  # matcher/
-  libtbb-dev             # parallel evaluation of candidate patches
+  libtbb-dev             # OpenVDB's thread pool (corpus generator)
   libcli11-dev           # command-line flags of the tools
   libopenvdb-dev         # corpus/: iso-surface extraction (volumeToMesh) for mccorpus
   libgtest-dev           # tests
