@@ -228,7 +228,11 @@ std::vector<uint8_t> edge_component(const Surface& m, uint32_t start,
 std::vector<uint32_t> trim_round(const Patch& p, uint32_t seed_local) {
   const ManifoldFlags f = manifold_flags(p.mesh.triangles, p.mesh.vertex_count());
   std::vector<uint8_t> drop(p.mesh.triangle_count(), 0);
-  for (size_t t = 0; t < drop.size(); ++t) drop[t] = f.triangle_on_nonmanifold_edge[t];
+  for (size_t t = 0; t < drop.size(); ++t) {
+    const Tri& tri = p.mesh.triangles[t];
+    const bool repeated = tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2];
+    drop[t] = f.triangle_on_nonmanifold_edge[t] || repeated;
+  }
   drop_small_fans(p.mesh, f, drop);
   std::vector<uint32_t> kept;
   if (drop[seed_local]) return kept;
@@ -245,6 +249,7 @@ uint32_t local_index(const Patch& p, uint32_t parent_triangle) {
 }
 
 PatchReject reject_reason(const ManifoldReport& r) {
+  if (r.skipped_triangles) return PatchReject::kDegenerateTriangle;
   if (r.nonmanifold_edges) return PatchReject::kNonmanifoldEdge;
   if (r.isolated_triangles) return PatchReject::kIsolatedTriangle;
   if (r.nonmanifold_vertices) return PatchReject::kNonmanifoldVertex;
@@ -362,6 +367,7 @@ std::string_view patch_reject_name(PatchReject r) {
     case PatchReject::kMultipleBoundaries: return "multiple_boundaries";
     case PatchReject::kNotGenusZero: return "not_genus_zero";
     case PatchReject::kDisconnected: return "disconnected";
+    case PatchReject::kDegenerateTriangle: return "degenerate_triangle";
   }
   return "unknown";
 }

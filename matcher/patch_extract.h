@@ -63,8 +63,10 @@ enum class PatchReject : uint8_t {
   kMultipleBoundaries,     // more than one boundary loop (a hole too large to fill)
   kNotGenusZero,           // one boundary loop but Euler characteristic != 1 (handles)
   kDisconnected,           // more than one vertex-connected component (validate only)
+  kDegenerateTriangle,     // a triangle with a repeated vertex (the parent was not
+                           // preprocessed; trimming drops them)
 };
-inline constexpr int kPatchRejectCount = 11;
+inline constexpr int kPatchRejectCount = 12;
 std::string_view patch_reject_name(PatchReject r);
 
 struct Patch {

@@ -221,10 +221,39 @@ TEST(PatchValidate, MalformedPatchesAreRejectedWithReasons) {
   std::swap(flipped.triangles[0][1], flipped.triangles[0][2]);
   EXPECT_EQ(reason(flipped, all_triangles(flipped)), PatchReject::kInconsistentOrientation);
   EXPECT_EQ(reason(g, {}), PatchReject::kEmpty);
+  Surface repeated = test::grid(2);
+  repeated.triangles.push_back({0, 0, 1});
+  EXPECT_EQ(reason(repeated, all_triangles(repeated)), PatchReject::kDegenerateTriangle);
   PatchStats stats;
   stats.add(PatchReject::kNotGenusZero);
   EXPECT_EQ(stats.rejected[size_t(PatchReject::kNotGenusZero)], 1u);
   EXPECT_EQ(patch_reject_name(PatchReject::kNotGenusZero), "not_genus_zero");
+}
+
+// Random triangle soups (nonmanifold edges and fans everywhere, repeated and flipped
+// triangles): extraction never fails or crashes, and whatever it calls valid is a disk.
+TEST(PatchExtract, RandomSoupsGiveDisksOrReasons) {
+  uint64_t state = 99;
+  auto next = [&](uint32_t n) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return uint32_t((state >> 33) % n);
+  };
+  int valid = 0;
+  for (int round = 0; round < 30; ++round) {
+    Surface s;
+    for (int v = 0; v < 60; ++v) s.positions.push_back({next(100) / 10.0, next(100) / 10.0, next(10) / 10.0});
+    for (int t = 0; t < 150; ++t) s.triangles.push_back({next(60), next(60), next(60)});
+    const PatchContext ctx = make_patch_context(s);
+    for (uint32_t k = 0; k < 5; ++k) {
+      auto p = extract_patch(s, ctx, {next(150), 0.2, 0.2}, {.area = 5.0 + k});
+      ASSERT_TRUE(p.ok()) << p.status().to_string();
+      if (!p->valid()) continue;
+      ++valid;
+      EXPECT_TRUE(check_manifold(p->mesh.triangles, p->mesh.vertex_count()).is_disk());
+      expect_ordered_loop(*p);
+    }
+  }
+  EXPECT_GT(valid, 0);
 }
 
 TEST(PatchExtract, BadArgumentsAreErrors) {
