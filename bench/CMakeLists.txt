@@ -33,3 +33,11 @@ if(MC_BUILD_MATCHER)
   target_compile_definitions(bench_patch_pair PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
 endif()
 # patch-pair: end
+
+# seeds: begin (bench_seeds: voxelization, Gabor descriptors and seed pairs, thesis ch. 3)
+if(MC_BUILD_MATCHER)
+  add_executable(bench_seeds bench_seeds.cpp)
+  target_link_libraries(bench_seeds PRIVATE mc_matcher mc_codec mc_warnings)
+  target_compile_definitions(bench_seeds PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
+endif()
+# seeds: end

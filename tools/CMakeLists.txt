@@ -25,7 +25,16 @@ if(MC_BUILD_MATCHER)
 endif()
 # mcmatch-pair: end
 
-# mcmatch: begin
+# mcmatch: begin (main and dispatch in mcmatch.cpp; the `seeds` subcommand in mcmatch_seeds.cpp)
+if(MC_BUILD_MATCHER)
+  add_executable(mcmatch mcmatch.cpp mcmatch_seeds.cpp)
+  target_link_libraries(mcmatch PRIVATE mc_codec mc_format mc_matcher mc_tool_common mc_warnings
+    CLI11::CLI11 nlohmann_json::nlohmann_json)
+  if(TARGET mc_mcmatch_pair)
+    target_link_libraries(mcmatch PRIVATE mc_mcmatch_pair)
+    target_compile_definitions(mcmatch PRIVATE MC_HAVE_MCMATCH_PAIR=1)
+  endif()
+endif()
 # mcmatch: end
 
 # mccorpus: begin (the generator library in ../corpus, and the tool that drives it)
