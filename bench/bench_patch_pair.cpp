@@ -1,13 +1,14 @@
 // bench_patch_pair: one seed pair -> validated patch pair, from extraction to error (thesis
 // ch. 4: §4.1 extraction and ICP, §4.2 parametrization, alignment and validation, §4.3
-// error), per stage, on one core. Target (issue 5): one ~500-triangle patch pair in <= 20 ms.
+// error), per stage, on one core (thread CPU time, medians over seeds). Target (issue 5): one ~500-triangle patch pair in <= 20 ms.
 // Also compares the parametrization methods on corpus patches (injective rate, distortion,
 // time) and per method the pair outcome (valid rate, Laplacian vs fallback, error).
 //
-// Usage: bench_patch_pair [frame_a.obj frame_b.obj] [--seeds N] [--triangles T]
-//   (default: ../shared/corpus/real/horse-gallop/0001.obj and 0002.obj, 40 seeds, 500)
+// Usage: bench_patch_pair [frame_a.obj frame_b.obj] [--seeds N] [--triangles T] [--quick]
+//   (default: ../shared/corpus/real/horse-gallop/0001.obj and 0002.obj, 40 seeds, 500;
+//   --quick: only the default pipeline, no method comparison)
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,10 +23,11 @@ namespace {
 
 using namespace mc::match;
 
+// Thread CPU time: the shared machine's load does not inflate it.
 double now_ms() {
-  return std::chrono::duration<double, std::milli>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
 }
 
 double median(std::vector<double> v) {
@@ -116,8 +118,11 @@ int main(int argc, char** argv) {
   int n = 40;
   double triangles = 500;
   std::vector<std::string> files;
+  bool quick = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+    if (!std::strcmp(argv[i], "--quick")) {
+      quick = true;
+    } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       n = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--triangles") && i + 1 < argc) {
       triangles = std::max(10.0, std::atof(argv[++i]));
@@ -134,6 +139,7 @@ int main(int argc, char** argv) {
   std::printf("%s -> %s: %zu / %zu triangles, source patch area for ~%.0f triangles\n",
               fa.c_str(), fb.c_str(), a.triangle_count(), b.triangle_count(), triangles);
   bench_pairs(a, b, seeds, o, "pair (mean_value)");
+  if (quick) return 0;
   for (ParamMethod m : {ParamMethod::kTutte, ParamMethod::kCgalDiscreteAuthalic,
                         ParamMethod::kCgalLscm, ParamMethod::kCgalArap}) {
     o.param = {m, ParamMethod::kMeanValue};

@@ -26,7 +26,7 @@
 namespace mc::match {
 
 struct AlignOptions {
-  int max_steps = 4;  // the largest number of incremental steps tried (powers of two)
+  int max_steps = 1;  // the largest number of incremental steps tried (powers of two)
   // When every Laplacian solve folds, try the convex-combination (mean-value) map with the
   // anchors fixed and keep whichever folds less (steps = 0 marks the fallback).
   bool fallback_embedding = true;

@@ -5,8 +5,8 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <exception>
 #include <unordered_map>
 
@@ -39,18 +39,24 @@ std::array<double, 2> closest_on_triangle(const Vec3& p, const Vec3& a, const Ve
 
 namespace {
 
-// Adds the time since construction (or the last lap) to a counter, in milliseconds.
+// Adds the calling thread's CPU time since construction (or the last lap) to a counter, in
+// milliseconds: stage costs stay meaningful on a loaded machine.
 class Lap {
  public:
-  Lap() : last_(std::chrono::steady_clock::now()) {}
+  Lap() : last_(thread_ms()) {}
   void to(double& counter) {
-    const auto now = std::chrono::steady_clock::now();
-    counter += std::chrono::duration<double, std::milli>(now - last_).count();
+    const double now = thread_ms();
+    counter += now - last_;
     last_ = now;
   }
 
  private:
-  std::chrono::steady_clock::time_point last_;
+  static double thread_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+  }
+  double last_;
 };
 
 struct Cloud {

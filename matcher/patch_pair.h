@@ -42,7 +42,7 @@ struct PairOptions {
   bool build_map = true;            // fill PatchPair::map
 };
 
-// Wall time of each stage of one match_patch_pair call, summed over target attempts (ms).
+// Thread CPU time of each stage of one match_patch_pair call, summed over target attempts (ms).
 struct PairTimings {
   double extract = 0, icp = 0, parametrize = 0, align = 0, validate = 0, error = 0, map = 0;
   double total() const { return extract + icp + parametrize + align + validate + error + map; }

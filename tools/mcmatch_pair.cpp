@@ -67,7 +67,7 @@ nlohmann::json to_json(const PatchPair& pair) {
                 {"area_target", e.area_target},     {"source_coverage", e.source_coverage},
                 {"pieces", e.pieces}};
   const PairTimings& t = pair.timings;
-  j["timings_ms"] = {{"extract", t.extract}, {"icp", t.icp},     {"parametrize", t.parametrize},
+  j["cpu_ms"] = {{"extract", t.extract}, {"icp", t.icp},     {"parametrize", t.parametrize},
                      {"align", t.align},     {"validate", t.validate}, {"error", t.error},
                      {"map", t.map},         {"total", t.total()}};
   return j;
