@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/equal_error.h"
 #include "codec/decoder.h"
 #include "codec/encoder.h"
 #include "codec/frame_source.h"
@@ -37,6 +38,8 @@
 
 namespace mc {
 namespace {
+
+using bench::EqualError;
 
 struct Options {
   int qp = 11, cl = 7, ref_qp_min = 6, ref_qp_max = 16;
@@ -226,27 +229,10 @@ StatusOr<DracoPoint> run_draco(const Sequence& seq, int qp, const Options& opt) 
   return p;
 }
 
-// Draco's bytes at `rms` on the curve, log(bytes) linear in log(rms) between the bracketing
-// qps; empty when `rms` lies outside the curve (no extrapolation) or is zero.
-struct EqualError {
-  std::optional<double> bytes;
-  double qp = 0;  // fractional qp of the interpolated point
-};
-
 EqualError equal_error(const std::vector<DracoPoint>& curve, double rms) {
-  EqualError out;
-  if (!(rms > 0)) return out;
-  for (size_t i = 0; i + 1 < curve.size(); ++i) {
-    const DracoPoint& a = curve[i];  // lower qp: larger error, fewer bytes
-    const DracoPoint& b = curve[i + 1];
-    const double hi = a.error.rms, lo = b.error.rms;
-    if (!(hi > 0 && lo > 0) || rms > hi || rms < lo) continue;
-    const double t = hi == lo ? 0.0 : (std::log(hi) - std::log(rms)) / (std::log(hi) - std::log(lo));
-    out.bytes = std::exp((1 - t) * std::log(double(a.bytes)) + t * std::log(double(b.bytes)));
-    out.qp = a.qp + t * (b.qp - a.qp);
-    return out;
-  }
-  return out;
+  std::vector<bench::RatePoint> points;
+  for (const DracoPoint& p : curve) points.push_back({p.qp, double(p.bytes), p.error.rms});
+  return bench::equal_error(points, rms);
 }
 
 struct Result {
