@@ -232,16 +232,36 @@ void match_regions(const Side& src, const Side& tgt, const SeedOptions& o, SeedR
   const auto s_by = curved_by_region(src, o.regions, o.min_curvature, near);
   const auto t_by = curved_by_region(tgt, o.regions, o.min_curvature, near);
   const std::vector<float> w = entry_weights(src.descriptors, tgt.descriptors);
+  // Regions are independent: with threads >= 2 a second thread takes every other region;
+  // the results are joined in region order, so they do not depend on the thread count.
+  std::vector<std::vector<Candidate>> per_region(s_by.size());
+  auto work = [&](size_t first, size_t step) {
+    for (size_t reg = first; reg < s_by.size(); reg += step) {
+      if (s_by[reg].empty()) continue;
+      const auto targets = search_set(t_by, int(reg), o.regions, o.search_margin);
+      per_region[reg] = region_candidates(src, tgt, s_by[reg], targets, o, w);
+    }
+  };
+  std::thread helper;
+  if (o.threads >= 2) {
+    try {
+      helper = std::thread(work, size_t(1), size_t(2));
+    } catch (...) {  // no thread available: this thread does all regions
+    }
+  }
+  if (helper.joinable()) {
+    work(0, 2);
+    helper.join();
+  } else {
+    work(0, 1);
+  }
   std::vector<Candidate> all;
   std::vector<int> region_of;
-  for (size_t reg = 0; reg < s_by.size(); ++reg) {
-    if (s_by[reg].empty()) continue;
-    const std::vector<uint32_t> targets = search_set(t_by, int(reg), o.regions, o.search_margin);
-    for (const Candidate& c : region_candidates(src, tgt, s_by[reg], targets, o, w)) {
+  for (size_t reg = 0; reg < per_region.size(); ++reg)
+    for (const Candidate& c : per_region[reg]) {
       all.push_back(c);
       region_of.push_back(int(reg));
     }
-  }
   std::vector<size_t> keep;
   if (o.consistency_voxels > 0.0) {
     keep = consistent_set(src, tgt, all, o.consistency_voxels * src.grid.voxel_size);
