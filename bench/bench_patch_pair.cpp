@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,12 +58,20 @@ void bench_pairs(const Surface& a, const Surface& b, const std::vector<uint32_t>
   const PatchContext ca = make_patch_context(a), cb = make_patch_context(b);
   std::vector<double> total, ex, icp, par, al, val, err, map, tris_s, tris_t, erel;
   int valid = 0, fallback = 0;
+  std::map<std::string, int> reasons;
   for (uint32_t t : seeds) {
     const SurfacePoint seed{t, 1.0 / 3, 1.0 / 3};
     const double t0 = now_ms();
     auto pair = match_patch_pair(a, ca, seed, b, cb, seed, o);
     const double t1 = now_ms();
-    if (!pair.ok() || !pair->valid) continue;
+    if (!pair.ok()) {
+      ++reasons["error: " + pair.status().to_string()];
+      continue;
+    }
+    if (!pair->valid) {
+      ++reasons[pair->reason.substr(0, pair->reason.find(" ("))];
+      continue;
+    }
     ++valid;
     if (pair->aligned.steps == 0) ++fallback;
     const PairTimings& tm = pair->timings;
@@ -79,6 +88,7 @@ void bench_pairs(const Surface& a, const Surface& b, const std::vector<uint32_t>
               label, valid, seeds.size(), fallback, median(total), median(ex), median(icp),
               median(par), median(al), median(val), median(err), median(map), median(tris_s),
               median(tris_t), median(erel));
+  for (const auto& [reason, count] : reasons) std::printf("    invalid %2d: %s\n", count, reason.c_str());
 }
 
 // Parametrization methods on the source patches alone (no fallback).
