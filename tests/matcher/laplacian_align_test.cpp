@@ -65,6 +65,33 @@ TEST(LaplacianAlign, IdentityTargetsLeaveParametrizationUnchanged) {
   for (size_t v = 0; v < f.p.uv.size(); ++v) EXPECT_NEAR((a->uv[v] - f.p.uv[v]).norm(), 0.0, 1e-10);
 }
 
+TEST(LaplacianAlign, ConvexAnchorPolygonNeverFolds) {
+  // Anchors slide unevenly along a circle (order kept, polygon convex): whether or not the
+  // Laplacian solve folds, the result must not (the convex-combination fallback is injective
+  // for a convex anchor polygon, Tutte/Floater).
+  const Flat f = flat_wave(14);
+  const size_t n = f.p.boundary.size();
+  for (double warp : {0.3, 0.6, 0.9}) {
+    std::vector<Vec2> targets;
+    for (size_t k = 0; k < n; ++k) {
+      const double phi = 2 * M_PI * double(k) / double(n);
+      const double psi = phi + warp * std::sin(phi);  // monotone for warp < 1
+      targets.push_back(Vec2(std::cos(psi), std::sin(psi)));
+    }
+    auto a = laplacian_align(f.p.uv, f.s.triangles, f.p.boundary, targets);
+    ASSERT_TRUE(a.ok());
+    EXPECT_EQ(a->flipped, 0u) << "warp " << warp << " steps " << a->steps;
+    EXPECT_LT(a->max_anchor_error, 1e-12);
+    AlignOptions no_fallback;
+    no_fallback.fallback_embedding = false;
+    auto raw = laplacian_align(f.p.uv, f.s.triangles, f.p.boundary, targets, no_fallback);
+    ASSERT_TRUE(raw.ok());
+    if (raw->flipped > 0) {
+      EXPECT_EQ(a->steps, 0) << "the fallback must have been taken";
+    }
+  }
+}
+
 TEST(LaplacianAlign, RejectsBadAnchors) {
   const Flat f = flat_wave(4);
   const std::vector<Vec2> two = {{0, 0}, {1, 1}};
