@@ -122,4 +122,9 @@ Status write_file_atomic(const std::string& path, std::span<const uint8_t> bytes
   return file.commit();
 }
 
+Status write_file_atomic(const std::string& path, std::string_view text) {
+  return write_file_atomic(
+      path, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+}
+
 }  // namespace mc::fmt

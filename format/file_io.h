@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "base/status.h"
@@ -47,7 +48,8 @@ class AtomicFile {
   uint64_t size_ = 0;
 };
 
-// Writes `bytes` to `path` atomically.
+// Writes `bytes` (or `text`) to `path` atomically.
 Status write_file_atomic(const std::string& path, std::span<const uint8_t> bytes);
+Status write_file_atomic(const std::string& path, std::string_view text);
 
 }  // namespace mc::fmt

@@ -134,8 +134,5 @@ int main(int argc, char** argv) {
   app.add_flag("--draco", o.draco,
                "with --format glb: keyframes as glTF KHR_draco_mesh_compression, payload copied");
   app.add_flag("-q,--quiet", o.quiet, "no summary line");
-  const int parsed = parse_command_line(app, argc, argv);
-  if (parsed >= 0) return parsed;
-  const mc::Status status = run(o);
-  return status.ok() ? 0 : report_failure(kTool, status);
+  return run_tool(kTool, app, argc, argv, [&] { return run(o); });
 }

@@ -146,8 +146,7 @@ Status run(const Options& o) {
                              {"defects", defects_total},
                              {"totals", totals}};
     const std::string text = report.dump(2) + "\n";
-    MC_RETURN_IF_ERROR(fmt::write_file_atomic(
-        o.report, {reinterpret_cast<const uint8_t*>(text.data()), text.size()}));
+    MC_RETURN_IF_ERROR(fmt::write_file_atomic(o.report, text));
   }
   if (!o.quiet) print_summary(totals, defects_total);
   return Status();
@@ -170,8 +169,5 @@ int main(int argc, char** argv) {
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
   app.add_option("--report", o.report, "write a JSON report (per frame and totals)");
   app.add_flag("-q,--quiet", o.quiet, "no summary table");
-  const int parsed = parse_command_line(app, argc, argv);
-  if (parsed >= 0) return parsed;
-  const mc::Status status = run(o);
-  return status.ok() ? 0 : report_failure(kTool, status);
+  return run_tool(kTool, app, argc, argv, [&] { return run(o); });
 }

@@ -108,8 +108,5 @@ int main(int argc, char** argv) {
   app.add_option("input", o.input, "input .mcs file")->required();
   app.add_flag("--json", o.json, "machine-readable output");
   app.add_flag("--check", o.check, "decode every frame; exit 3 on the first corrupt one");
-  const int parsed = parse_command_line(app, argc, argv);
-  if (parsed >= 0) return parsed;
-  const mc::Status status = run(o);
-  return status.ok() ? 0 : report_failure(kTool, status);
+  return run_tool(kTool, app, argc, argv, [&] { return run(o); });
 }

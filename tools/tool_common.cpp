@@ -21,16 +21,12 @@ int parse_command_line(CLI::App& app, int argc, char** argv) {
   return -1;
 }
 
-std::string human_bytes(uint64_t bytes) {
-  char buffer[32];
-  if (bytes < 10000) {
-    std::snprintf(buffer, sizeof buffer, "%llu B", static_cast<unsigned long long>(bytes));
-  } else if (bytes < 10000000) {
-    std::snprintf(buffer, sizeof buffer, "%.1f KB", double(bytes) / 1e3);
-  } else {
-    std::snprintf(buffer, sizeof buffer, "%.1f MB", double(bytes) / 1e6);
-  }
-  return buffer;
+int run_tool(const char* tool, CLI::App& app, int argc, char** argv,
+             const std::function<Status()>& run) {
+  const int parsed = parse_command_line(app, argc, argv);
+  if (parsed >= 0) return parsed;
+  const Status status = run();
+  return status.ok() ? 0 : report_failure(tool, status);
 }
 
 Progress::Progress(const char* label, uint64_t total)

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "base/status.h"
@@ -18,8 +19,10 @@ int report_failure(const char* tool, const Status& status);
 // Parses argv; returns -1 to go on, or the exit code to return (0 for --help, 1 for usage).
 int parse_command_line(CLI::App& app, int argc, char** argv);
 
-// "12.3 KB"-style size for tables.
-std::string human_bytes(uint64_t bytes);
+// The whole of a tool's main(): parses argv, runs `run`, reports a failure; returns the exit
+// code.
+int run_tool(const char* tool, CLI::App& app, int argc, char** argv,
+             const std::function<Status()>& run);
 
 class Progress {
  public:
