@@ -4,7 +4,6 @@
 // k-d tree: nanoflann). See icp.h for the contract.
 #include "matcher/icp.h"
 
-#include <nanoflann.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -18,49 +17,10 @@
 #include <unordered_map>
 
 #include "matcher/manifold.h"
+#include "matcher/point_kd_tree.h"
 
 namespace mc::match {
 namespace {
-
-struct Cloud {
-  const std::vector<Vec3>* points;
-  size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(size_t i, size_t d) const { return (*points)[i][Eigen::Index(d)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
-                                        uint32_t>;
-
-// Closest point on triangle (a, b, c) to p (Ericson 2005, §5.1.5). `feature`: 0..2 a corner,
-// 3..5 the edge (a,b), (b,c), (c,a), 6 the interior.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
-                         int& feature) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return feature = 0, a;
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return feature = 1, b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return feature = 3, Vec3(a + d1 / (d1 - d3) * ab);
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return feature = 2, c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return feature = 5, Vec3(a + d2 / (d2 - d6) * ac);
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
-    return feature = 4, Vec3(b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b));
-  const double denom = 1.0 / (va + vb + vc);
-  const Vec3 q = a + ab * (vb * denom) + ac * (vc * denom);
-  if (!q.allFinite()) return feature = 0, a;  // degenerate triangle
-  feature = 6;
-  return q;
-}
 
 // The target side: k-d tree, incidence, unit normals and open-boundary features.
 class Target {
@@ -105,9 +65,10 @@ class Target {
  private:
   void consider(const Vec3& p, uint32_t t, Hit& best) const {
     if (normals_[t].squaredNorm() == 0) return;  // zero-area triangle: no plane to fit
-    int feature = 6;
-    const Vec3 q = closest_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2),
-                                       feature);
+    const Vec3 a = s_.corner(t, 0), b = s_.corner(t, 1), c = s_.corner(t, 2);
+    const TriangleProjection proj = project_on_triangle(p, a, b, c);
+    const int feature = proj.feature;
+    const Vec3 q = proj.point(a, b, c);
     const double d = (q - p).norm();
     if (d >= best.distance) return;
     best = {q, t, d, on_boundary(t, feature)};
@@ -132,8 +93,8 @@ class Target {
   }
 
   const Surface& s_;
-  Cloud cloud_;
-  KdTree tree_;
+  PointCloud cloud_;
+  PointKdTree tree_;
   Adjacency vt_;
   std::vector<Vec3> normals_;
   std::vector<uint8_t> boundary_vertex_;

@@ -2,7 +2,7 @@
 // parametrization, alignment and validation, §4.3 error). See patch_pair.h for the steps.
 #include "matcher/patch_pair.h"
 
-#include <nanoflann.hpp>
+#include "matcher/point_kd_tree.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,31 +11,6 @@
 #include <unordered_map>
 
 namespace mc::match {
-
-std::array<double, 2> closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                          const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {0, 0};  // vertex a
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {1, 0};  // vertex b
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {d1 / (d1 - d3), 0};  // edge ab
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 1};  // vertex c
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {0, d2 / (d2 - d6)};  // edge ac
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {  // edge bc
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {1 - w, w};
-  }
-  const double denom = va + vb + vc;
-  if (!(std::abs(denom) > 0.0)) return {0, 0};  // degenerate triangle
-  return {vb / denom, vc / denom};
-}
 
 namespace {
 
@@ -59,18 +34,6 @@ class Lap {
   double last_;
 };
 
-struct Cloud {
-  const std::vector<Vec3>* points;
-  size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(size_t i, size_t d) const { return (*points)[i][Eigen::Index(d)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>,
-                                                   Cloud, 3, uint32_t>;
-
 // Closest point on the target patch: triangles around the k nearest target vertices.
 class ClosestPoint {
  public:
@@ -88,8 +51,9 @@ class ClosestPoint {
     double best_d = HUGE_VAL;
     for (size_t i = 0; i < n; ++i)
       for (uint32_t t : vt_.of(idx[i])) {
-        const auto w = closest_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
-        const SurfacePoint sp{t, w[0], w[1]};
+        const TriangleProjection w =
+            project_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
+        const SurfacePoint sp{t, w.u, w.v};
         const double d = (s_.point(sp) - p).squaredNorm();
         if (d < best_d) best_d = d, best = sp;
       }
@@ -98,8 +62,8 @@ class ClosestPoint {
 
  private:
   const Surface& s_;
-  Cloud cloud_;
-  KdTree tree_;
+  PointCloud cloud_;
+  PointKdTree tree_;
   Adjacency vt_;
 };
 

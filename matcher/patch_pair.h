@@ -77,9 +77,4 @@ StatusOr<PatchPair> match_patch_pair(const Surface& source_mesh, const PatchCont
                                      std::span<const uint8_t> source_excluded = {},
                                      std::span<const uint8_t> target_excluded = {});
 
-// Closest point on a triangle (a, b, c) to p, as barycentrics (w1, w2) of b and c (Ericson,
-// "Real-Time Collision Detection", 2005, §5.1.5).
-std::array<double, 2> closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                          const Vec3& c);
-
 }  // namespace mc::match

@@ -11,33 +11,6 @@
 namespace mc::match {
 namespace {
 
-// Closest point to p on triangle abc as weights (u, v) of b and c (Ericson, "Real-Time
-// Collision Detection", 2005, §5.1.5: Voronoi regions of the corners, edges and face).
-std::pair<double, double> closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                              const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {0, 0};
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {d1 / (d1 - d3), 0};
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {0, d2 / (d2 - d6)};
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {1 - w, w};
-  }
-  const double sum = va + vb + vc;
-  if (!(sum > 0)) return {0, 0};  // degenerate triangle: its first corner
-  return {vb / sum, vc / sum};
-}
-
 // Everything one mesh contributes: grid, descriptors, per shell voxel its anchor, curvature
 // (NaN when unknown) and region.
 struct Side {
@@ -334,8 +307,9 @@ VoxelAnchor anchor_shell_voxel(const Surface& s, const VoxelGrid& g, size_t shel
         const auto it = std::lower_bound(g.shell.begin(), g.shell.end(), uint32_t(g.index(x, y, z)));
         if (it == g.shell.end() || *it != g.index(x, y, z)) continue;
         for (uint32_t t : g.shell_triangles.of(size_t(it - g.shell.begin()))) {
-          const auto [u, v] = closest_on_triangle(c, s.corner(t, 0), s.corner(t, 1), s.corner(t, 2));
-          const SurfacePoint sp{t, u, v};
+          const TriangleProjection proj =
+              project_on_triangle(c, s.corner(t, 0), s.corner(t, 1), s.corner(t, 2));
+          const SurfacePoint sp{t, proj.u, proj.v};
           const Vec3 q = s.point(sp);
           const double d = (q - c).norm();
           if (d < best.distance) {

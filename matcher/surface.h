@@ -45,6 +45,20 @@ struct Surface {
   double area() const;
 };
 
+// Closest point on triangle (a, b, c) to p (Ericson, "Real-Time Collision Detection", 2005,
+// §5.1.5: Voronoi regions of the corners, edges and face), as barycentric weights (u, v) of b
+// and c, and the feature it lies on: 0..2 the corners a, b, c; 3, 4, 5 the edges (a,b), (b,c),
+// (c,a); 6 the interior. A degenerate triangle gives its first corner.
+struct TriangleProjection {
+  double u = 0.0, v = 0.0;
+  int feature = 0;
+  Vec3 point(const Vec3& a, const Vec3& b, const Vec3& c) const {
+    return a + u * (b - a) + v * (c - a);
+  }
+};
+TriangleProjection project_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
+                                       const Vec3& c);
+
 // Builds a Surface from interleaved float xyz and uint32 index triples.
 Surface surface_from_arrays(std::span<const std::array<float, 3>> positions,
                             std::span<const Tri> triangles);

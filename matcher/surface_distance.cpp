@@ -10,7 +10,7 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
-#include <nanoflann.hpp>
+#include "matcher/point_kd_tree.h"
 
 #include <algorithm>
 #include <cmath>
@@ -46,20 +46,6 @@ class SplitMix {
 
 CgalPoint to_cgal(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
 
-// The vertices and samples of a surface as a nanoflann dataset.
-struct Cloud {
-  const std::vector<Vec3>* points = nullptr;
-  size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(size_t i, size_t dim) const { return (*points)[i][Eigen::Index(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
-                                        uint32_t>;
-
 Status check_surface(const Surface& s) {
   if (s.triangles.empty()) return invalid_argument("surface distance: surface has no triangle");
   for (const Vec3& p : s.positions)
@@ -80,8 +66,8 @@ struct SurfaceIndex::Impl {
   std::vector<Vec3> normals;  // unit normal per point (zero for a vertex without one)
   uint64_t vertices = 0;
   double area = 0;
-  Cloud cloud;
-  std::unique_ptr<KdTree> kd_tree;
+  PointCloud cloud;
+  std::unique_ptr<PointKdTree> kd_tree;
 };
 
 namespace {
@@ -195,7 +181,7 @@ StatusOr<SurfaceIndex> SurfaceIndex::build(const Surface& surface, const Samplin
     impl->tree.build();
     impl->tree.accelerate_distance_queries();
     impl->cloud.points = &impl->points;
-    impl->kd_tree = std::make_unique<KdTree>(3, impl->cloud,
+    impl->kd_tree = std::make_unique<PointKdTree>(3, impl->cloud,
                                              nanoflann::KDTreeSingleIndexAdaptorParams(16));
     return SurfaceIndex(std::move(impl));
   } catch (const std::exception& e) {

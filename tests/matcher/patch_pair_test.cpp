@@ -157,17 +157,5 @@ TEST(PatchPair, BadArgumentsFail) {
   EXPECT_FALSE(match_patch_pair(s, ctx, {999, 0, 0}, s, ctx, {0, 0, 0}, o).ok());
 }
 
-TEST(ClosestOnTriangle, InteriorEdgeAndCorner) {
-  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
-  auto w = closest_on_triangle({0.2, 0.3, 5.0}, a, b, c);
-  EXPECT_NEAR(w[0], 0.2, 1e-15);
-  EXPECT_NEAR(w[1], 0.3, 1e-15);
-  w = closest_on_triangle({0.5, -2.0, 1.0}, a, b, c);  // edge ab
-  EXPECT_NEAR(w[0], 0.5, 1e-15);
-  EXPECT_NEAR(w[1], 0.0, 1e-15);
-  w = closest_on_triangle({-1.0, 3.0, 0.0}, a, b, c);  // corner c
-  EXPECT_NEAR(w[1], 1.0, 1e-15);
-}
-
 }  // namespace
 }  // namespace mc::match

@@ -28,5 +28,31 @@ TEST(Surface, AreaOfUnitSquareIsOne) {
   EXPECT_NEAR((s.point({0, 0.5, 0.5}) - Vec3(1, 0.5, 0)).norm(), 0.0, 1e-15);
 }
 
+TEST(ProjectOnTriangle, InteriorEdgesCornersAndDegenerate) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  TriangleProjection w = project_on_triangle({0.2, 0.3, 5.0}, a, b, c);
+  EXPECT_EQ(w.feature, 6);
+  EXPECT_NEAR(w.u, 0.2, 1e-15);
+  EXPECT_NEAR(w.v, 0.3, 1e-15);
+  w = project_on_triangle({0.5, -2.0, 1.0}, a, b, c);  // edge ab
+  EXPECT_EQ(w.feature, 3);
+  EXPECT_NEAR(w.u, 0.5, 1e-15);
+  EXPECT_NEAR(w.v, 0.0, 1e-15);
+  w = project_on_triangle({1.0, 1.0, 0.0}, a, b, c);  // edge bc
+  EXPECT_EQ(w.feature, 4);
+  EXPECT_NEAR((w.point(a, b, c) - Vec3(0.5, 0.5, 0)).norm(), 0.0, 1e-15);
+  w = project_on_triangle({-1.0, 0.5, 0.0}, a, b, c);  // edge ca
+  EXPECT_EQ(w.feature, 5);
+  EXPECT_NEAR(w.v, 0.5, 1e-15);
+  w = project_on_triangle({-1.0, 3.0, 0.0}, a, b, c);  // corner c
+  EXPECT_EQ(w.feature, 2);
+  EXPECT_NEAR(w.v, 1.0, 1e-15);
+  w = project_on_triangle({2.0, -1.0, 0.0}, a, b, c);  // corner b
+  EXPECT_EQ(w.feature, 1);
+  // Collinear corners: the first corner, never NaN.
+  w = project_on_triangle({0.3, 0.4, 0.0}, a, b, Vec3(2, 0, 0));
+  EXPECT_TRUE(std::isfinite(w.u) && std::isfinite(w.v));
+}
+
 }  // namespace
 }  // namespace mc::match
