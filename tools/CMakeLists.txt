@@ -17,25 +17,12 @@ target_link_libraries(mcinfo PRIVATE mc_codec mc_tool_common mc_warnings
   nlohmann_json::nlohmann_json)
 # codec tools: end
 
-# mcmatch-pair: begin (the `pair` subcommand of mcmatch, tools/mcmatch_pair.cpp)
+# mcmatch: the matcher's stages as subcommands (mcmatch.cpp dispatches; one file each).
 if(MC_BUILD_MATCHER)
-  add_library(mc_mcmatch_pair STATIC mcmatch_pair.cpp)
-  target_link_libraries(mc_mcmatch_pair PUBLIC mc_tool_common CLI11::CLI11 PRIVATE mc_codec
-    mc_matcher mc_warnings nlohmann_json::nlohmann_json)
-endif()
-# mcmatch-pair: end
-
-# mcmatch: begin (main and dispatch in mcmatch.cpp; the `seeds` subcommand in mcmatch_seeds.cpp)
-if(MC_BUILD_MATCHER)
-  add_executable(mcmatch mcmatch.cpp mcmatch_seeds.cpp)
+  add_executable(mcmatch mcmatch.cpp mcmatch_common.cpp mcmatch_seeds.cpp mcmatch_pair.cpp)
   target_link_libraries(mcmatch PRIVATE mc_codec mc_format mc_matcher mc_tool_common mc_warnings
     CLI11::CLI11 nlohmann_json::nlohmann_json)
-  if(TARGET mc_mcmatch_pair)
-    target_link_libraries(mcmatch PRIVATE mc_mcmatch_pair)
-    target_compile_definitions(mcmatch PRIVATE MC_HAVE_MCMATCH_PAIR=1)
-  endif()
 endif()
-# mcmatch: end
 
 # mccorpus: begin (the generator library in ../corpus, and the tool that drives it)
 add_subdirectory(${PROJECT_SOURCE_DIR}/corpus ${PROJECT_BINARY_DIR}/corpus)

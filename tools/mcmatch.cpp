@@ -4,11 +4,9 @@
 // Exit codes: 0 ok, 1 usage, 2 bad input, 3 limits, 4 internal (base/status.h).
 #include <CLI/CLI.hpp>
 
+#include "tools/mcmatch_pair.h"
 #include "tools/mcmatch_seeds.h"
 #include "tools/tool_common.h"
-#ifdef MC_HAVE_MCMATCH_PAIR
-#include "tools/mcmatch_pair.h"
-#endif
 
 int main(int argc, char** argv) {
   CLI::App app("mcmatch: match the surfaces of two meshes (thesis: matching of geometrically "
@@ -16,9 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   mc::tools::add_seeds_command(app, &exit_code);
-#ifdef MC_HAVE_MCMATCH_PAIR
   mc::tools::add_pair_command(app, &exit_code);
-#endif
   const int parsed = mc::tools::parse_command_line(app, argc, argv);
   if (parsed >= 0) return parsed;
   return exit_code;

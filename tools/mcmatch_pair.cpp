@@ -11,19 +11,13 @@
 #include "codec/mesh_io.h"
 #include "matcher/patch_pair.h"
 #include "matcher/preprocess.h"
+#include "tools/mcmatch_common.h"
 #include "tools/tool_common.h"
 
 namespace mc::tools {
 namespace {
 
 using namespace mc::match;
-
-StatusOr<Surface> load_surface(const std::string& path) {
-  MC_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
-  MC_ASSIGN_OR_RETURN(PreprocessResult clean, preprocess(mesh.positions, mesh.triangles));
-  if (clean.surface.triangle_count() == 0) return bad_input(path + ": no usable triangles");
-  return std::move(clean.surface);
-}
 
 // The surface point at vertex v (its first incident triangle, corner weight 1).
 StatusOr<SurfacePoint> vertex_point(const Surface& s, uint32_t v) {

@@ -13,19 +13,13 @@
 #include "format/file_io.h"
 #include "matcher/preprocess.h"
 #include "matcher/seed_points.h"
+#include "tools/mcmatch_common.h"
 #include "tools/tool_common.h"
 
 namespace mc::tools {
 namespace {
 
 using namespace mc::match;
-
-StatusOr<Surface> load_surface(const std::string& path) {
-  MC_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
-  MC_ASSIGN_OR_RETURN(PreprocessResult clean, preprocess(mesh.positions, mesh.triangles));
-  if (clean.surface.triangle_count() == 0) return bad_input(path + ": no usable triangles");
-  return std::move(clean.surface);
-}
 
 nlohmann::json vec(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
 
