@@ -3,6 +3,7 @@
 if(TARGET mc_corpus AND TARGET mc_matcher)
   mc_add_test(NAME corpus_generator_test SOURCES generator_test.cpp
     LIBS mc_corpus mc_matcher TBB::tbb)
+  mc_add_test(NAME rigid_seeds_test SOURCES rigid_seeds_test.cpp LIBS mc_corpus mc_matcher)
   mc_add_test(NAME mccorpus_cli_test SOURCES mccorpus_cli_test.cpp LIBS mc_base)
   target_compile_definitions(mccorpus_cli_test PRIVATE MCCORPUS_PATH="$<TARGET_FILE:mccorpus>")
   add_dependencies(mccorpus_cli_test mccorpus)
