@@ -4,9 +4,12 @@
 // coarse voxels of their target point.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "corpus/generator.h"
+#include "matcher/patch_pair.h"
 #include "matcher/seed_points.h"
 
 namespace mc {
@@ -48,6 +51,46 @@ TEST(RigidCorpusSeeds, ConsecutiveFramesFollowTheTrueMotion) {
   ASSERT_GE(acc.seeds, 5u);
   EXPECT_GE(double(acc.within), 0.8 * double(acc.seeds))
       << acc.within << " of " << acc.seeds << " seeds within 2 voxels";
+}
+
+// Matcher II on the same pair: the ICP rotation of valid patch pairs is within 1 degree and the
+// translation within 0.5% of the diagonal of the ground truth for at least 90% of them (issue
+// "Matcher II"). NOT MET YET, so disabled: on 2026-12-14 it gave 18 of 23 valid pairs (78%)
+// with patches of 1/12 of the area, 6 of 16 with 1/40. Patches of a lumpy shape re-extracted
+// on a new grid slide along the surface; see spec/MATCHING.md, "Patch extraction and ICP".
+// Run it with --gtest_also_run_disabled_tests.
+TEST(RigidCorpusPatchPairs, DISABLED_IcpOfValidPairsMatchesTheTrueMotion) {
+  corpus::GeneratorOptions o;
+  o.kind = corpus::Kind::kRigid;
+  o.resolution = 48;
+  auto a = corpus::generate_frame(o, 0);
+  auto b = corpus::generate_frame(o, 1);
+  ASSERT_TRUE(a.ok() && b.ok() && b->transform);
+  const match::Surface source = match::surface_from_arrays(a->mesh.positions, a->mesh.triangles);
+  const match::Surface target = match::surface_from_arrays(b->mesh.positions, b->mesh.triangles);
+  auto seeds = match::find_seeds(source, target, {});
+  ASSERT_TRUE(seeds.ok());
+  const match::PatchContext sc = match::make_patch_context(source);
+  const match::PatchContext tc = match::make_patch_context(target);
+  match::PairOptions options;
+  options.patch.area = source.area() / 12.0;
+  const Box3f box = bounding_box(b->mesh);
+  size_t valid = 0, accurate = 0;
+  for (const match::SeedPair& s : seeds->seeds) {
+    auto pair = match::match_patch_pair(source, sc, s.source.point, target, tc, s.target.point,
+                                        options);
+    ASSERT_TRUE(pair.ok()) << pair.status().to_string();
+    if (!pair->valid) continue;
+    ++valid;
+    const Eigen::Matrix3d dr = pair->icp.transform.rotation * b->transform->rotation.transpose();
+    const double angle = std::acos(std::clamp((dr.trace() - 1.0) / 2.0, -1.0, 1.0));
+    const double shift = (pair->icp.transform.translation - b->transform->translation).norm();
+    if (angle <= M_PI / 180.0 && shift <= 0.005 * box.diagonal()) ++accurate;
+  }
+  std::printf("rigid frames 0-1: %zu valid pairs of %zu seeds, %zu within 1 deg / 0.5%%\n",
+              valid, seeds->seeds.size(), accurate);
+  ASSERT_GE(valid, 5u);
+  EXPECT_GE(double(accurate), 0.9 * double(valid));
 }
 
 }  // namespace
