@@ -7,32 +7,13 @@
 // connected groups.
 #include "matcher/manifold.h"
 
+#include "matcher/union_find.h"
+
 #include <algorithm>
 #include <numeric>
 
 namespace mc::match {
 namespace {
-
-class UnionFind {
- public:
-  explicit UnionFind(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-  void reset(size_t n) {
-    parent_.resize(n);
-    std::iota(parent_.begin(), parent_.end(), 0u);
-  }
-
- private:
-  std::vector<uint32_t> parent_;
-};
 
 constexpr uint32_t kNone = UINT32_MAX;
 

@@ -6,6 +6,8 @@
 // collinearity predicate (Epick), so "degenerate" is exact and not a tolerance.
 #include "matcher/preprocess.h"
 
+#include "matcher/union_find.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -56,23 +58,6 @@ class KeyMap {
   }
   std::vector<Slot> slots_;
   size_t mask_ = 0;
-};
-
-class UnionFind {
- public:
-  explicit UnionFind(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<uint32_t> parent_;
 };
 
 Status validate(std::span<const std::array<float, 3>> positions, std::span<const Tri> triangles) {
