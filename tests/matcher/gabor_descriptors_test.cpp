@@ -19,32 +19,6 @@ namespace {
 
 using Complex = std::complex<float>;
 
-// Minimal OBJ reader for the corpus (v and triangle f lines; the matcher never reads files).
-bool read_obj(const std::string& path, Surface& s) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "v") {
-      double x, y, z;
-      ls >> x >> y >> z;
-      s.positions.push_back({x, y, z});
-    } else if (tag == "f") {
-      Tri t;
-      for (uint32_t& i : t) {
-        std::string w;
-        ls >> w;
-        i = uint32_t(std::stoul(w.substr(0, w.find('/'))) - 1);
-      }
-      s.triangles.push_back(t);
-    }
-  }
-  return !s.triangles.empty();
-}
-
 // Axis-aligned cube [-1, 1]³ with every face split into n x n quads (outward orientation).
 Surface cube(int n) {
   Surface s;
@@ -207,7 +181,7 @@ Eigen::Matrix3d random_rotation(uint32_t seed) {
 TEST(Gabor, RotationInvariantOnCorpusMesh) {
   Surface s;
   const std::string path = std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/0001.obj";
-  if (!read_obj(path, s)) GTEST_SKIP() << "corpus not found: " << path;
+  if (!test::read_obj(path, s)) GTEST_SKIP() << "corpus not found: " << path;
   const Eigen::Matrix3d R = random_rotation(7);
   Surface r = s;
   for (Vec3& p : r.positions) p = R * p;
