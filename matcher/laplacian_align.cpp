@@ -103,48 +103,18 @@ StatusOr<std::vector<Vec2>> mean_value_embedding(std::span<const Vec2> rest,
                                                  std::span<const Tri> tris,
                                                  std::span<const uint32_t> anchors,
                                                  std::span<const Vec2> targets) {
-  const size_t n = rest.size();
-  std::vector<int32_t> index(n, 0);  // free-vertex index, -1 for anchors
   std::vector<Vec2> out(rest.begin(), rest.end());
-  for (size_t k = 0; k < anchors.size(); ++k) index[anchors[k]] = -1, out[anchors[k]] = targets[k];
-  int32_t m = 0;
-  for (size_t v = 0; v < n; ++v)
-    if (index[v] == 0) index[v] = m++;
-  if (m == 0) return out;
-  Triplets trip;
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 2);
-  std::vector<double> diag(size_t(m), 0.0);
-  auto add = [&](uint32_t i, uint32_t j, double w) {
-    if (index[i] < 0) return;
-    diag[size_t(index[i])] += w;
-    if (index[j] >= 0) {
-      trip.emplace_back(index[i], index[j], -w);
-    } else {
-      rhs.row(index[i]) += w * out[j].transpose();
-    }
+  std::vector<uint8_t> fixed(rest.size(), 0);
+  for (size_t k = 0; k < anchors.size(); ++k) fixed[anchors[k]] = 1, out[anchors[k]] = targets[k];
+  const CornerWeights weights = [&](uint32_t i, uint32_t j, uint32_t l) -> std::array<double, 2> {
+    const Vec2 e1 = rest[j] - rest[i], e2 = rest[l] - rest[i];
+    const double cross = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+    const double denom = e1.norm() * e2.norm() + e1.dot(e2);
+    const double tan_half = denom > 0.0 ? cross / denom : 1e12;
+    return {tan_half / std::max(e1.norm(), 1e-300), tan_half / std::max(e2.norm(), 1e-300)};
   };
-  for (const Tri& t : tris)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t i = t[size_t(k)], j = t[size_t((k + 1) % 3)], l = t[size_t((k + 2) % 3)];
-      const Vec2 e1 = rest[j] - rest[i], e2 = rest[l] - rest[i];
-      const double cross = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
-      const double denom = e1.norm() * e2.norm() + e1.dot(e2);
-      const double tan_half = denom > 0.0 ? cross / denom : 1e12;
-      add(i, j, tan_half / std::max(e1.norm(), 1e-300));
-      add(i, l, tan_half / std::max(e2.norm(), 1e-300));
-    }
-  for (int32_t i = 0; i < m; ++i) trip.emplace_back(i, i, diag[size_t(i)]);
-  Eigen::SparseMatrix<double> a(m, m);
-  a.setFromTriplets(trip.begin(), trip.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
-  solver.compute(a);
-  if (solver.info() != Eigen::Success) return internal_error("laplacian_align: singular fallback");
-  const Eigen::MatrixXd x = solver.solve(rhs);
-  if (solver.info() != Eigen::Success || !x.allFinite())
-    return internal_error("laplacian_align: fallback solve failed");
-  for (size_t v = 0; v < n; ++v)
-    if (index[v] >= 0) out[v] = x.row(index[v]).transpose();
-  return out;
+  return barycentric_embedding(std::move(out), fixed, tris, weights,
+                               "laplacian_align fallback");
 }
 
 uint32_t count_flipped(std::span<const Vec2> uv, std::span<const Tri> tris) {

@@ -114,21 +114,39 @@ double half_angle_tan(const Vec3& a, const Vec3& b, const Vec3& c) {
   return denom > 0.0 ? cross / denom : 1e12;
 }
 
-// Own fixed-border barycentric mapping: Σ_j w_ij (u_j - u_i) = 0 for every interior vertex.
+// Own fixed-border barycentric mapping: boundary on a circle, uniform (Tutte) or mean-value
+// (Floater) weights.
 StatusOr<std::vector<Vec2>> barycentric_map(const Surface& s, std::span<const uint32_t> loop,
                                             bool mean_value) {
-  const size_t n = s.vertex_count();
-  std::vector<Vec2> uv(n, Vec2::Zero());
-  std::vector<int32_t> index(n, -1);  // interior index, -1 on the boundary
-  std::vector<char> on_border(n, 0);
+  std::vector<Vec2> uv(s.vertex_count(), Vec2::Zero());
+  std::vector<uint8_t> on_border(s.vertex_count(), 0);
   const std::vector<Vec2> border = circle_border(s, loop);
   for (size_t i = 0; i < loop.size(); ++i) uv[loop[i]] = border[i], on_border[loop[i]] = 1;
+  const CornerWeights weights = [&](uint32_t i, uint32_t j, uint32_t l) -> std::array<double, 2> {
+    if (!mean_value) return {0.5, 0.5};  // each interior edge is seen twice: 1/2 per side
+    const Vec3 &pi = s.positions[i], &pj = s.positions[j], &pl = s.positions[l];
+    const double tan_half = half_angle_tan(pi, pj, pl);
+    return {tan_half / std::max((pj - pi).norm(), 1e-300),
+            tan_half / std::max((pl - pi).norm(), 1e-300)};
+  };
+  return barycentric_embedding(std::move(uv), on_border, s.triangles, weights, "parametrization");
+}
+
+}  // namespace
+
+StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
+                                                  std::span<const uint8_t> fixed,
+                                                  std::span<const Tri> triangles,
+                                                  const CornerWeights& corner_weights,
+                                                  std::string_view context) {
+  const size_t n = uv.size();
+  std::vector<int32_t> index(n, -1);  // free-vertex index, -1 for fixed vertices
   int32_t m = 0;
   for (size_t v = 0; v < n; ++v)
-    if (!on_border[v]) index[v] = m++;
+    if (!fixed[v]) index[v] = m++;
   if (m == 0) return uv;
   std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(s.triangle_count() * 12);
+  trip.reserve(triangles.size() * 12);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 2);
   std::vector<double> diag(size_t(m), 0.0);
   auto add = [&](uint32_t i, uint32_t j, double w) {
@@ -140,31 +158,29 @@ StatusOr<std::vector<Vec2>> barycentric_map(const Surface& s, std::span<const ui
       rhs.row(index[i]) += w * uv[j].transpose();
     }
   };
-  for (const Tri& t : s.triangles)
+  for (const Tri& t : triangles)
     for (int k = 0; k < 3; ++k) {
       const uint32_t i = t[size_t(k)], j = t[size_t((k + 1) % 3)], l = t[size_t((k + 2) % 3)];
-      if (!mean_value) {  // each interior edge is seen twice: weight 1/2 per side
-        add(i, j, 0.5), add(i, l, 0.5);
-        continue;
-      }
-      const Vec3 &pi = s.positions[i], &pj = s.positions[j], &pl = s.positions[l];
-      const double tan_half = half_angle_tan(pi, pj, pl);
-      const double dij = std::max((pj - pi).norm(), 1e-300), dil = std::max((pl - pi).norm(), 1e-300);
-      add(i, j, tan_half / dij), add(i, l, tan_half / dil);
+      const std::array<double, 2> w = corner_weights(i, j, l);
+      add(i, j, w[0]);
+      add(i, l, w[1]);
     }
   for (int32_t i = 0; i < m; ++i) trip.emplace_back(i, i, diag[size_t(i)]);
   Eigen::SparseMatrix<double> a(m, m);
   a.setFromTriplets(trip.begin(), trip.end());
   Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
   solver.compute(a);
-  if (solver.info() != Eigen::Success) return internal_error("parametrization: singular system");
+  if (solver.info() != Eigen::Success)
+    return internal_error(std::string(context) + ": singular system");
   const Eigen::MatrixXd x = solver.solve(rhs);
   if (solver.info() != Eigen::Success || !x.allFinite())
-    return internal_error("parametrization: solve failed");
+    return internal_error(std::string(context) + ": solve failed");
   for (size_t v = 0; v < n; ++v)
     if (index[v] >= 0) uv[v] = x.row(index[v]).transpose();
   return uv;
 }
+
+namespace {
 
 using Kernel = CGAL::Simple_cartesian<double>;
 using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;

@@ -12,7 +12,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -55,6 +57,18 @@ struct Parametrization {
   std::vector<uint32_t> boundary;  // the boundary loop, counter-clockwise in uv
   ParamMethod method = ParamMethod::kMeanValue;  // the method that produced `uv`
 };
+
+// The barycentric (Tutte 1963 / Floater 2003) embedding behind our own flattenings and the
+// alignment's fallback: every free vertex v solves sum_j w_vj (u_j - u_v) = 0, vertices with
+// `fixed[v]` keep `uv[v]`. `corner_weights(i, j, l)` gives, for the corner at i of a triangle
+// (i, j, l), the weights it adds to the edges (i, j) and (i, l). Returns `uv` with the free
+// vertices solved; `context` prefixes the error of a singular system.
+using CornerWeights = std::function<std::array<double, 2>(uint32_t i, uint32_t j, uint32_t l)>;
+StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
+                                                  std::span<const uint8_t> fixed,
+                                                  std::span<const Tri> triangles,
+                                                  const CornerWeights& corner_weights,
+                                                  std::string_view context);
 
 // The single boundary loop of a disk patch, oriented so that the patch lies on its left
 // (that is, following each boundary triangle's own edge direction). Fails with kBadInput
