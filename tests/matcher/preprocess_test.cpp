@@ -173,25 +173,12 @@ TEST(Preprocess, RandomSoupsAreAccountedFor) {
   }
 }
 
-// A tiny OBJ reader (v and f lines; "f a/b/c" and polygons fanned), for the corpus tests.
+// A corpus frame as the float arrays preprocess() takes, read with the shared test reader.
 bool read_obj(const std::filesystem::path& path, std::vector<P3>& pos, std::vector<Tri>& tris) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "v") {
-      P3 p{};
-      ls >> p[0] >> p[1] >> p[2];
-      pos.push_back(p);
-    } else if (tag == "f") {
-      std::vector<uint32_t> f;
-      for (std::string w; ls >> w;) f.push_back(uint32_t(std::stoul(w.substr(0, w.find('/'))) - 1));
-      for (size_t k = 2; k < f.size(); ++k) tris.push_back({f[0], f[k - 1], f[k]});
-    }
-  }
+  Surface s;
+  if (!test::read_obj(path.string(), s)) return false;
+  for (const Vec3& p : s.positions) pos.push_back({float(p.x()), float(p.y()), float(p.z())});
+  tris = std::move(s.triangles);
   return true;
 }
 
