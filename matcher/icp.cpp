@@ -262,13 +262,12 @@ IcpResult run_icp(const Source& src, const Target& target, const RigidTransform&
   return r;
 }
 
-StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
-                                const RigidTransform& initial, const IcpOptions& opt,
-                                const IcpConstraint* c) {
-  MC_RETURN_IF_ERROR(check_inputs(source, target, c));
+// The library boundary of ICP: runs `body`, turns exceptions (Eigen, nanoflann, allocation)
+// into a Status and refuses a non-finite transform.
+template <class Body>
+StatusOr<IcpResult> at_boundary(const Body& body) {
   try {
-    const Target t(target);
-    IcpResult r = run_icp(make_source(source, opt, 1), t, initial, opt, c);
+    IcpResult r = body();
     if (!r.transform.rotation.allFinite() || !r.transform.translation.allFinite())
       return internal_error("icp: non-finite transform");
     return r;
@@ -277,6 +276,16 @@ StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
   } catch (const std::exception& e) {
     return internal_error(std::string("icp: ") + e.what());
   }
+}
+
+StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
+                                const RigidTransform& initial, const IcpOptions& opt,
+                                const IcpConstraint* c) {
+  MC_RETURN_IF_ERROR(check_inputs(source, target, c));
+  return at_boundary([&] {
+    const Target t(target);
+    return run_icp(make_source(source, opt, 1), t, initial, opt, c);
+  });
 }
 
 // Area-weighted normal and covariance of the triangles within `radius` of the seed.
@@ -372,7 +381,7 @@ StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
   // candidate cannot win by rejecting pairs.
   IcpOptions coarse = options;
   coarse.max_iterations = std::min(options.max_iterations, 8);
-  try {
+  return at_boundary([&] {
     const Target t(target.mesh);
     const size_t stride = std::max<size_t>(1, source.mesh.vertex_count() / 100);
     const Source sampled = make_source(source.mesh, coarse, stride);
@@ -387,15 +396,8 @@ StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
         best = r.transform;
       }
     }
-    IcpResult r = run_icp(make_source(source.mesh, options, 1), t, best, options, constraint);
-    if (!r.transform.rotation.allFinite() || !r.transform.translation.allFinite())
-      return internal_error("icp: non-finite transform");
-    return r;
-  } catch (const std::bad_alloc&) {
-    return limit_exceeded("icp: out of memory");
-  } catch (const std::exception& e) {
-    return internal_error(std::string("icp: ") + e.what());
-  }
+    return run_icp(make_source(source.mesh, options, 1), t, best, options, constraint);
+  });
 }
 
 }  // namespace mc::match
