@@ -120,7 +120,13 @@ Status trim_target(const Surface& target_mesh, PatchPair& pair) {
 StatusOr<bool> try_target(const Surface& target_mesh, const PairOptions& options,
                           PatchPair& pair) {
   Lap lap;
-  MC_ASSIGN_OR_RETURN(pair.icp, icp_from_seeds(pair.source, pair.target, options.icp));
+  if (options.icp_initial) {
+    MC_ASSIGN_OR_RETURN(pair.icp, icp_align(pair.source.mesh, pair.target.mesh, *options.icp_initial,
+                                            options.icp, options.icp_constraint));
+  } else {
+    MC_ASSIGN_OR_RETURN(pair.icp, icp_from_seeds(pair.source, pair.target, options.icp,
+                                                 options.icp_constraint));
+  }
   lap.to(pair.timings.icp);
   if (!pair.icp.converged) return pair.reason = "icp_not_converged", false;
   pair.source_aligned = transformed(pair.source.mesh, pair.icp.transform);

@@ -40,6 +40,12 @@ struct PairOptions {
   double contact_tolerance = 1e-6;  // check 2 tolerance, relative to the target uv extent
   bool trim_target = true;          // drop unnecessary target triangles (check 4)
   bool build_map = true;            // fill PatchPair::map
+  // ICP start (global matching, matcher/global_match): when set, ICP runs from this transform
+  // (icp_align) instead of the seed-frame candidates (icp_from_seeds) - the small-motion path
+  // starts from the identity. `icp_constraint` (not owned, may be null) is the soft constraint
+  // of ch. 7 passed to either entry point.
+  std::optional<RigidTransform> icp_initial;
+  const IcpConstraint* icp_constraint = nullptr;
 };
 
 // Thread CPU time of each stage of one match_patch_pair call, summed over target attempts (ms).
