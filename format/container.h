@@ -1,7 +1,9 @@
-// The .mcs container, format 1.0 (spec/FORMAT.md): a file header, a sequence header chunk,
-// one chunk per frame holding the codec's opaque payload, an optional UTF-8 JSON metadata
+// The .mcs container, format 1.1 (spec/FORMAT.md): a file header, a sequence header chunk,
+// one chunk per frame (a keyframe, or since 1.1 a frame predicted from the one before it)
+// holding the codec's opaque payload, an optional UTF-8 JSON metadata
 // chunk, a frame index chunk, and a fixed-size footer pointing at the index, so any keyframe
-// is found without scanning. Every chunk carries a CRC32C.
+// is found without scanning. Every chunk carries a CRC32C. A writer marks a stream 1.1 only
+// when it holds a predicted frame, so keyframe-only streams are 1.0 byte for byte.
 //
 // ContainerWriter writes a stream front to back into a ByteSink and patches the header when
 // it finishes. ContainerReader opens a stream from a ByteSource, checks every count and offset
@@ -25,12 +27,15 @@
 namespace mc::fmt {
 
 // Version of the byte format (not of the library): a newer minor only adds chunks a decoder
-// may skip or trailing fields it may ignore; a newer major is rejected.
-inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 0;
+// may skip or trailing fields it may ignore; a newer major is rejected. kFormatMinor is the
+// newest minor this library reads and writes; the writer stamps a stream with the oldest minor
+// that can hold it (1.0 without predicted frames, 1.1 with them).
+inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 1;
 
 enum class FrameType : uint8_t {
   kKeyframe = 0,   // payload is one Draco-encoded mesh
-  kPredicted = 1,  // reserved in 1.0: writers refuse it, readers reject it (kUnsupportedVersion)
+  kPredicted = 1,  // since 1.1: coded relative to the frame before it (index - 1); the
+                   // payload is the codec's predicted-frame payload
 };
 
 // Longest sequence header strings (format rules, not caller limits).
@@ -54,7 +59,8 @@ struct SequenceHeader {
 struct FrameInfo {
   uint32_t index = 0;
   FrameType type = FrameType::kKeyframe;
-  uint32_t reference = 0;  // the keyframe this frame depends on (itself for a keyframe)
+  // The frame this one is coded from: index - 1 for a predicted frame, itself for a keyframe.
+  uint32_t reference = 0;
   uint32_t vertex_count = 0, triangle_count = 0;
   uint64_t offset = 0, size = 0;  // of the whole frame chunk in the stream
 
@@ -81,14 +87,15 @@ class ContainerWriter {
   // Writes the file header and the sequence header (frame_count and bbox are placeholders
   // until finish()). Fails with kInvalidArgument on out-of-range fields or bad UTF-8.
   Status begin(const SequenceHeader& header);
-  // Appends frame number frames().size(). In format 1.0 `type` must be kKeyframe and
-  // `reference` the frame's own number.
+  // Appends frame number frames().size(). A keyframe references itself; a predicted frame
+  // references the frame before it and cannot be the first frame (kInvalidArgument otherwise).
   Status add_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
                    uint32_t triangle_count, std::span<const uint8_t> payload);
   // Optional UTF-8 JSON text, written at finish(); a second call replaces the first.
   Status set_metadata(std::string json);
   // Writes metadata, the frame index and the footer, and patches frame_count and the bounding
-  // box into the sequence header.
+  // box into the sequence header, and the minor version into the file header (1 when a
+  // predicted frame was written, else 0).
   Status finish(const std::array<float, 3>& bbox_min, const std::array<float, 3>& bbox_max);
 
   const std::vector<FrameInfo>& frames() const { return frames_; }
@@ -123,16 +130,19 @@ class ContainerReader {
   static StatusOr<ContainerReader> open_file(const std::string& path,
                                              const Limits& limits = {});
 
+  // The stream's minor version as stored (it may be newer than kFormatMinor).
   uint16_t format_minor() const { return format_minor_; }
   const SequenceHeader& header() const { return header_; }
   const std::vector<FrameInfo>& frames() const { return frames_; }
   const std::optional<std::string>& metadata() const { return metadata_; }
 
-  // The payload of frame `index`, after checking its chunk's CRC and that the chunk matches
-  // its index entry. kInvalidArgument when `index` is out of range.
+  // The payload of frame `index`, after checking its chunk's CRC and that the chunk (its type
+  // and four leading fields) matches its index entry. kInvalidArgument when `index` is out of
+  // range.
   StatusOr<std::vector<uint8_t>> read_frame(uint32_t index);
 
-  // The last keyframe at or before `index`, where decoding must start to reach `index`.
+  // The last keyframe at or before `index`, where decoding must start to reach `index`
+  // (a predicted frame maps to the latest keyframe before it).
   // Indices past the end are clamped to the last frame; an empty sequence gives 0.
   uint32_t keyframe_at_or_before(uint32_t index) const;
 

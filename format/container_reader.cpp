@@ -1,4 +1,5 @@
-// ContainerReader: opens a .mcs 1.0 stream (spec/FORMAT.md, "Decoding"). Reads the file
+// ContainerReader: opens a .mcs 1.x stream (spec/FORMAT.md, "Decoding"); 1.1 adds predicted
+// frames, which are valid only in a stream that says 1.1 or newer. Reads the file
 // header, the footer, the sequence header and the frame index, then walks every chunk that
 // lies between indexed frames (metadata, skippable chunks), so that each byte of the stream is
 // accounted for. Every size read from the stream is checked against the bytes present and the
@@ -141,6 +142,7 @@ class ContainerReader::Opener {
   Status read_footer();
   Status read_sequence_header();
   Status read_index();
+  Status check_entry_type(const IndexEntry& e, uint32_t index, const std::string& where) const;
   Status add_entry(const IndexEntry& e, uint32_t index, uint64_t entry_offset,
                    uint64_t& cursor);
   Status walk(uint64_t begin, uint64_t end);
@@ -247,15 +249,35 @@ Status ContainerReader::Opener::read_sequence_header() {
   return Status();
 }
 
+// Frame type and reference distance of an index entry: a keyframe references itself
+// (distance 0); a predicted frame (format 1.1 and newer) the frame before it (distance 1) and
+// is never the first frame.
+Status ContainerReader::Opener::check_entry_type(const IndexEntry& e, uint32_t index,
+                                                 const std::string& where) const {
+  if (e.type > uint8_t(FrameType::kPredicted))
+    return corrupt_stream(where + ": reserved frame type " + std::to_string(e.type));
+  if (e.type == uint8_t(FrameType::kKeyframe)) {
+    if (e.reference_distance != 0)
+      return corrupt_stream(where + ": a keyframe must reference itself (distance 0, found " +
+                            std::to_string(e.reference_distance) + ")");
+    return Status();
+  }
+  if (out_.format_minor_ < kMinorPredictedFrames)
+    return unsupported_version(where + ": a predicted frame in a format 1." +
+                               std::to_string(out_.format_minor_) +
+                               " stream (predicted frames need format 1.1)");
+  if (index == 0)
+    return corrupt_stream(where + ": the first frame is predicted; it must be a keyframe");
+  if (e.reference_distance != 1)
+    return corrupt_stream(where + ": a predicted frame must reference the frame before it " +
+                          "(distance 1, found " + std::to_string(e.reference_distance) + ")");
+  return Status();
+}
+
 Status ContainerReader::Opener::add_entry(const IndexEntry& e, uint32_t index,
                                           uint64_t entry_offset, uint64_t& cursor) {
   const std::string where = at(entry_offset) + "frame index entry " + std::to_string(index);
-  if (e.type > uint8_t(FrameType::kPredicted))
-    return corrupt_stream(where + ": reserved frame type " + std::to_string(e.type));
-  if (e.type == uint8_t(FrameType::kPredicted))
-    return unsupported_version(where + ": predicted frames are reserved in format 1.0");
-  if (e.reference_distance != 0)
-    return corrupt_stream(where + ": a keyframe must reference itself");
+  MC_RETURN_IF_ERROR(check_entry_type(e, index, where));
   if (e.vertex_count > limits_.max_elements || e.triangle_count > limits_.max_elements)
     return limit_exceeded(where + ": more than " + std::to_string(limits_.max_elements) +
                           " vertices or triangles");
@@ -268,8 +290,8 @@ Status ContainerReader::Opener::add_entry(const IndexEntry& e, uint32_t index,
     return corrupt_stream(where + ": chunk of " + std::to_string(e.size) +
                           " bytes is too small");
   MC_RETURN_IF_ERROR(walk(cursor, cursor + e.gap));
-  FrameInfo info{index,          FrameType::kKeyframe, index, e.vertex_count,
-                 e.triangle_count, cursor + e.gap,     e.size};
+  FrameInfo info{index,          FrameType(e.type), index - e.reference_distance,
+                 e.vertex_count, e.triangle_count, cursor + e.gap, e.size};
   out_.frames_.push_back(info);
   cursor = info.offset + info.size;
   return Status();
@@ -409,8 +431,11 @@ StatusOr<std::vector<uint8_t>> ContainerReader::read_frame(uint32_t index) {
   std::vector<uint8_t> chunk(static_cast<size_t>(f.size));  // f.size was checked against the stream
   MC_RETURN_IF_ERROR(source_->read_at(f.offset, chunk.data(), chunk.size()));
   MC_ASSIGN_OR_RETURN(ChunkPrefix p, parse_prefix(chunk, f.offset));
-  if (p.type != kChunkKeyframe)
-    return corrupt_stream(where + "expected a keyframe chunk, found " + chunk_type_name(p.type));
+  const uint8_t expected =
+      f.type == FrameType::kKeyframe ? kChunkKeyframe : kChunkPredictedFrame;
+  if (p.type != expected)
+    return corrupt_stream(where + "the index says " + chunk_type_name(expected) +
+                          ", the chunk is " + chunk_type_name(p.type));
   if (p.chunk_size() != f.size)
     return corrupt_stream(where + "chunk is " + std::to_string(p.chunk_size()) +
                           " bytes, the index says " + std::to_string(f.size));

@@ -16,11 +16,15 @@ inline constexpr size_t kFileHeaderSize = 16;
 inline constexpr std::array<uint8_t, 4> kFooterMagic = {'S', 'C', 'M', 0x89};
 inline constexpr size_t kFooterSize = 16;
 
+// The first minor version with predicted frames (chunk type 0x03, index frame type 1). A
+// writer stamps this minor only on streams that hold a predicted frame.
+inline constexpr uint16_t kMinorPredictedFrames = 1;
+
 // Chunk type ids. 0x00-0x7F must be understood (unknown ones: kUnsupportedVersion);
 // 0x80-0xFF may be skipped by a decoder that does not know them.
 inline constexpr uint8_t kChunkSequenceHeader = 0x01;
 inline constexpr uint8_t kChunkKeyframe = 0x02;
-inline constexpr uint8_t kChunkPredictedFrame = 0x03;  // reserved in 1.0
+inline constexpr uint8_t kChunkPredictedFrame = 0x03;  // since 1.1
 inline constexpr uint8_t kChunkMetadata = 0x04;
 inline constexpr uint8_t kChunkFrameIndex = 0x05;
 inline constexpr uint8_t kFirstSkippableChunk = 0x80;

@@ -1,7 +1,9 @@
-// ContainerWriter: writes a .mcs 1.0 stream front to back (spec/FORMAT.md). The sequence
-// header is written at begin() with placeholder frame count and bounding box and rewritten in
-// place, with its CRC, at finish(); its size cannot change because the patched fields are
-// fixed-width.
+// ContainerWriter: writes a .mcs 1.0 or 1.1 stream front to back (spec/FORMAT.md). The file
+// header is written at begin() as 1.0, and the sequence header with placeholder frame count
+// and bounding box; finish() rewrites both in place with their CRCs: the minor version becomes
+// 1 when a predicted frame was written, so a keyframe-only stream stays 1.0 byte for byte.
+// Neither can change size because the patched fields are fixed-width.
+#include <algorithm>
 #include <cmath>
 
 #include "format/bytes.h"
@@ -23,11 +25,11 @@ std::vector<uint8_t> encode_chunk(uint8_t type, std::span<const uint8_t> body) {
   return w.take();
 }
 
-std::vector<uint8_t> encode_file_header() {
+std::vector<uint8_t> encode_file_header(uint16_t minor) {
   ByteWriter w;
   w.put_bytes(kFileMagic);
   w.put_u16(kFormatMajor);
-  w.put_u16(kFormatMinor);
+  w.put_u16(minor);
   w.put_u32(0);  // flags: all reserved
   w.put_u32(crc32c(w.bytes().data(), w.size()));
   return w.take();
@@ -130,7 +132,7 @@ Status ContainerWriter::begin(const SequenceHeader& header) {
   header_.frame_count = 0;
   header_.bbox_min = {};
   header_.bbox_max = {};
-  MC_RETURN_IF_ERROR(write_or_fail(encode_file_header()));
+  MC_RETURN_IF_ERROR(write_or_fail(encode_file_header(0)));  // patched at finish()
   const std::vector<uint8_t> chunk = encode_sequence_header(header_);
   sequence_header_offset_ = sink_->size();
   sequence_header_size_ = chunk.size();
@@ -143,11 +145,18 @@ Status ContainerWriter::check_frame(FrameType type, uint32_t reference, uint32_t
                                     uint32_t triangle_count, uint64_t payload_size) const {
   const uint64_t index = frames_.size();
   const std::string frame = "add_frame: frame " + std::to_string(index);
-  if (type != FrameType::kKeyframe)
-    return invalid_argument(frame + ": predicted frames are reserved in format 1.0");
-  if (reference != index)
-    return invalid_argument(frame + ": a keyframe must reference itself, not " +
-                            std::to_string(reference));
+  if (type == FrameType::kKeyframe) {
+    if (reference != index)
+      return invalid_argument(frame + ": a keyframe must reference itself, not " +
+                              std::to_string(reference));
+  } else if (type == FrameType::kPredicted) {
+    if (index == 0) return invalid_argument(frame + ": the first frame must be a keyframe");
+    if (reference != index - 1)
+      return invalid_argument(frame + ": a predicted frame must reference frame " +
+                              std::to_string(index - 1) + ", not " + std::to_string(reference));
+  } else {
+    return invalid_argument(frame + ": unknown frame type " + std::to_string(int(type)));
+  }
   if (index >= limits_.max_frames || index >= UINT32_MAX)
     return limit_exceeded(frame + ": more than " + std::to_string(limits_.max_frames) +
                           " frames");
@@ -173,7 +182,7 @@ Status ContainerWriter::add_frame(FrameType type, uint32_t reference, uint32_t v
   fields.put_varint(vertex_count);
   fields.put_varint(triangle_count);
   ByteWriter prefix;
-  prefix.put_u8(kChunkKeyframe);
+  prefix.put_u8(type == FrameType::kKeyframe ? kChunkKeyframe : kChunkPredictedFrame);
   prefix.put_varint(fields.size() + payload.size());
   prefix.put_bytes(fields.bytes());
   const uint64_t chunk_size = prefix.size() + payload.size() + kChunkCrcSize;
@@ -226,6 +235,13 @@ Status ContainerWriter::finish(const std::array<float, 3>& bbox_min,
     return internal_error("finish: the sequence header changed size");
   }
   Status s = sink_->write_at(sequence_header_offset_, patched.data(), patched.size());
+  const bool predicted = std::any_of(frames_.begin(), frames_.end(), [](const FrameInfo& f) {
+    return f.type == FrameType::kPredicted;
+  });
+  if (s.ok() && predicted) {
+    const std::vector<uint8_t> file_header = encode_file_header(kMinorPredictedFrames);
+    s = sink_->write_at(0, file_header.data(), file_header.size());
+  }
   state_ = s.ok() ? State::kFinished : State::kFailed;
   return s;
 }

@@ -1,7 +1,7 @@
-// Tests of format/container.h: the .mcs 1.0 writer and reader (spec/FORMAT.md). Round trips
-// in memory and through files, metadata, random access, limits, a golden stream, and hostile
-// input: every truncated prefix, every flipped bit or byte, and hand-built streams with
-// unknown chunks, newer versions and reserved bits.
+// Tests of format/container.h: the .mcs 1.0 / 1.1 writer and reader (spec/FORMAT.md). Round
+// trips in memory and through files, metadata, random access, limits, golden streams (1.0 and
+// 1.1), and hostile input: every truncated prefix, every flipped bit or byte, and hand-built
+// streams with unknown chunks, newer versions, reserved bits and malformed predicted frames.
 #include "format/container.h"
 
 #include <gtest/gtest.h>
@@ -146,17 +146,22 @@ struct RawStream {
     w.put_bytes(extra);
     append(chunk(0x01, w.bytes()));
   }
-  // A keyframe chunk; returns its offset.
-  uint64_t keyframe(uint32_t index, std::vector<uint8_t> payload, uint32_t stored_index) {
+  // A frame chunk of `chunk_type` (0x02 keyframe, 0x03 predicted) with `index` + 3 vertices
+  // and `index` + 1 triangles; returns its offset.
+  uint64_t frame(uint8_t chunk_type, uint32_t index, std::vector<uint8_t> payload,
+                 uint32_t stored_index, uint32_t distance) {
     const uint64_t at = bytes.size();
     ByteWriter w;
     w.put_varint(stored_index);
-    w.put_varint(0);
+    w.put_varint(distance);
     w.put_varint(3 + index);
     w.put_varint(1 + index);
     w.put_bytes(payload);
-    append(chunk(0x02, w.bytes()));
+    append(chunk(chunk_type, w.bytes()));
     return at;
+  }
+  uint64_t keyframe(uint32_t index, std::vector<uint8_t> payload, uint32_t stored_index) {
+    return frame(0x02, index, std::move(payload), stored_index, 0);
   }
   void append(std::span<const uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); }
   void other_chunk(uint8_t type, std::string_view body) {
@@ -167,13 +172,14 @@ struct RawStream {
     uint8_t type;
     uint32_t frame;
     uint64_t gap, size;
+    uint32_t distance = 0;  // reference distance
   };
   void index_and_footer(const std::vector<Entry>& entries, std::vector<uint8_t> extra = {}) {
     ByteWriter w;
     w.put_varint(entries.size());
     for (const Entry& e : entries) {
       w.put_u8(e.type);
-      w.put_varint(0);
+      w.put_varint(e.distance);
       w.put_varint(3 + e.frame);
       w.put_varint(1 + e.frame);
       w.put_varint(e.gap);
@@ -226,7 +232,7 @@ TEST(Container, MemoryRoundTrip) {
   expected.bbox_min = kMin;
   expected.bbox_max = kMax;
   EXPECT_EQ(r->header(), expected);
-  EXPECT_EQ(r->format_minor(), kFormatMinor);
+  EXPECT_EQ(r->format_minor(), 0);  // keyframes only: written as 1.0
   ASSERT_EQ(r->frames().size(), spec.frames);
   for (uint32_t i = 0; i < spec.frames; ++i) {
     const FrameInfo& f = r->frames()[i];
@@ -717,6 +723,292 @@ TEST(ContainerHostile, IndexPointingOutsideOrOverlappingIsCorrupt) {
   EXPECT_EQ(open_bytes(past.bytes).status().code(), StatusCode::kCorruptStream);
   not_frame.index_and_footer({{0, 0, 0, f1 - f0}, {0, 1, UINT64_MAX, 10}});
   EXPECT_EQ(open_bytes(not_frame.bytes).status().code(), StatusCode::kCorruptStream);
+}
+
+// ---- Format 1.1: predicted frames ---------------------------------------------------------
+
+// Frame i is a keyframe when `keyframe[i]`, else predicted from frame i - 1; payloads as
+// payload_for(i, 30 + i), `10 + i` vertices, `20 + i` triangles.
+std::vector<uint8_t> write_predicted_stream(const std::vector<bool>& keyframe,
+                                            std::vector<FrameInfo>* written = nullptr) {
+  MemorySink sink;
+  ContainerWriter w(&sink);
+  EXPECT_TRUE(w.begin(test_header()).ok());
+  for (uint32_t i = 0; i < keyframe.size(); ++i) {
+    const FrameType type = keyframe[i] ? FrameType::kKeyframe : FrameType::kPredicted;
+    const Status s = w.add_frame(type, keyframe[i] ? i : i - 1, 10 + i, 20 + i,
+                                 payload_for(i, 30 + i));
+    EXPECT_TRUE(s.ok()) << s.to_string();
+  }
+  EXPECT_TRUE(w.set_metadata(R"({"gop":3})").ok());
+  EXPECT_TRUE(w.finish(kMin, kMax).ok());
+  if (written) *written = w.frames();
+  return sink.take();
+}
+
+const std::vector<bool> kKPPKPPP = {true, false, false, true, false, false, false};
+
+TEST(ContainerV1_1, RoundTripWithPredictedFrames) {
+  std::vector<FrameInfo> written;
+  auto r = open_bytes(write_predicted_stream(kKPPKPPP, &written));
+  ASSERT_TRUE(r.ok()) << r.status().to_string();
+  EXPECT_EQ(r->format_minor(), 1);
+  EXPECT_EQ(r->frames(), written);
+  ASSERT_EQ(r->frames().size(), kKPPKPPP.size());
+  const uint32_t expected_keyframe[] = {0, 0, 0, 3, 3, 3, 3};
+  for (uint32_t i = 0; i < kKPPKPPP.size(); ++i) {
+    const FrameInfo& f = r->frames()[i];
+    EXPECT_EQ(f.type, kKPPKPPP[i] ? FrameType::kKeyframe : FrameType::kPredicted) << i;
+    EXPECT_EQ(f.reference, kKPPKPPP[i] ? i : i - 1) << i;
+    EXPECT_EQ(f.vertex_count, 10 + i);
+    EXPECT_EQ(f.triangle_count, 20 + i);
+    EXPECT_EQ(r->keyframe_at_or_before(i), expected_keyframe[i]) << i;
+    auto payload = r->read_frame(i);
+    ASSERT_TRUE(payload.ok()) << payload.status().to_string();
+    EXPECT_EQ(*payload, payload_for(i, 30 + i));
+  }
+  EXPECT_EQ(r->keyframe_at_or_before(100), 3u);
+  EXPECT_EQ(*r->metadata(), R"({"gop":3})");
+  EXPECT_EQ(write_predicted_stream(kKPPKPPP), write_predicted_stream(kKPPKPPP));
+}
+
+// The minor version is 1 exactly when a predicted frame was written; the header CRC follows.
+TEST(ContainerV1_1, MinorIsOneOnlyWithPredictedFrames) {
+  const std::vector<std::pair<std::vector<bool>, uint16_t>> cases = {
+      {{}, 0}, {{true}, 0}, {{true, true, true}, 0}, {{true, false}, 1}, {{true, true, false}, 1}};
+  for (const auto& [keyframe, minor] : cases) {
+    const std::vector<uint8_t> bytes = write_predicted_stream(keyframe);
+    EXPECT_EQ(load_le16(&bytes[6]), minor) << keyframe.size() << " frames";
+    EXPECT_EQ(load_le32(&bytes[12]), crc32c(bytes.data(), 12));
+    auto r = open_bytes(bytes);
+    ASSERT_TRUE(r.ok()) << r.status().to_string();
+    EXPECT_EQ(r->format_minor(), minor);
+  }
+}
+
+TEST(ContainerWriterV1_1, RefusesMisplacedPredictedFrames) {
+  MemorySink sink;
+  ContainerWriter w(&sink);
+  ASSERT_TRUE(w.begin(test_header()).ok());
+  const Status first = w.add_frame(FrameType::kPredicted, 0, 1, 1, {});
+  EXPECT_EQ(first.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(first.message().find("first frame"), std::string::npos) << first.to_string();
+  ASSERT_TRUE(w.add_frame(FrameType::kKeyframe, 0, 1, 1, {}).ok());
+  ASSERT_TRUE(w.add_frame(FrameType::kPredicted, 0, 1, 1, {}).ok());
+  for (uint32_t reference : {2u, 0u, 3u, UINT32_MAX}) {  // frame 2 must reference frame 1
+    const Status s = w.add_frame(FrameType::kPredicted, reference, 1, 1, {});
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << reference;
+  }
+  EXPECT_EQ(w.add_frame(FrameType::kKeyframe, 1, 1, 1, {}).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(w.add_frame(FrameType(2), 2, 1, 1, {}).code(), StatusCode::kInvalidArgument);
+  ASSERT_TRUE(w.add_frame(FrameType::kPredicted, 1, 1, 1, {}).ok());  // refusals wrote nothing
+  ASSERT_TRUE(w.finish(kMin, kMax).ok());
+  auto r = open_bytes(sink.take());
+  ASSERT_TRUE(r.ok()) << r.status().to_string();
+  ASSERT_EQ(r->frames().size(), 3u);
+  EXPECT_EQ(r->frames()[2].reference, 1u);
+}
+
+// Hand-built: keyframe 0, then frame 1 with index entry type `entry_type`, reference distance
+// `distance` (in the chunk and the entry) and chunk type `chunk_type`, in a 1.`minor` stream.
+struct RawPredicted {
+  uint16_t minor = 1;
+  uint8_t entry_type = 1, chunk_type = 0x03;
+  uint32_t distance = 1;
+  bool predicted_first = false;  // frame 0 is also a type-1 entry of a 0x03 chunk
+};
+
+std::vector<uint8_t> build_raw_predicted(const RawPredicted& s) {
+  RawStream r;
+  r.header(1, s.minor);
+  r.sequence_header(2);
+  const uint64_t f0 = s.predicted_first ? r.frame(0x03, 0, {1, 2, 3}, 0, 1)
+                                        : r.keyframe(0, {1, 2, 3}, 0);
+  const uint64_t f1 = r.frame(s.chunk_type, 1, {4, 5}, 1, s.distance);
+  const uint64_t end = r.bytes.size();
+  r.index_and_footer({{uint8_t(s.predicted_first ? 1 : 0), 0, 0, f1 - f0,
+                       uint32_t(s.predicted_first ? 1 : 0)},
+                      {s.entry_type, 1, 0, end - f1, s.distance}});
+  return r.bytes;
+}
+
+TEST(ContainerReaderV1_1, HandBuiltPredictedStreamMatchesTheSpec) {
+  auto r = open_bytes(build_raw_predicted({}));
+  ASSERT_TRUE(r.ok()) << r.status().to_string();
+  EXPECT_EQ(r->frames()[1].type, FrameType::kPredicted);
+  EXPECT_EQ(r->frames()[1].reference, 0u);
+  EXPECT_EQ(r->keyframe_at_or_before(1), 0u);
+  EXPECT_EQ(*r->read_frame(1), (std::vector<uint8_t>{4, 5}));
+  RawPredicted newer;  // a newer minor reads the same
+  newer.minor = 4;
+  EXPECT_TRUE(open_and_read_all(build_raw_predicted(newer)).ok());
+}
+
+TEST(ContainerReaderV1_1, PredictedEntryInA1_0StreamIsUnsupported) {
+  RawPredicted s;
+  s.minor = 0;
+  auto r = open_bytes(build_raw_predicted(s));
+  EXPECT_EQ(r.status().code(), StatusCode::kUnsupportedVersion) << r.status().to_string();
+  EXPECT_NE(r.status().message().find("1.1"), std::string::npos) << r.status().to_string();
+}
+
+TEST(ContainerReaderV1_1, PredictedDistanceMustBeOne) {
+  for (uint32_t distance : {0u, 2u, 1000u}) {
+    RawPredicted s;
+    s.distance = distance;
+    auto r = open_bytes(build_raw_predicted(s));
+    EXPECT_EQ(r.status().code(), StatusCode::kCorruptStream) << distance;
+    EXPECT_NE(r.status().message().find("distance 1, found " + std::to_string(distance)),
+              std::string::npos)
+        << r.status().to_string();
+  }
+  RawPredicted keyframe;  // and a keyframe entry with distance 1 stays corrupt
+  keyframe.entry_type = 0;
+  keyframe.chunk_type = 0x02;
+  EXPECT_EQ(open_bytes(build_raw_predicted(keyframe)).status().code(),
+            StatusCode::kCorruptStream);
+}
+
+TEST(ContainerReaderV1_1, FirstFrameMustBeAKeyframe) {
+  RawPredicted s;
+  s.predicted_first = true;
+  auto r = open_bytes(build_raw_predicted(s));
+  EXPECT_EQ(r.status().code(), StatusCode::kCorruptStream);
+  EXPECT_NE(r.status().message().find("first frame"), std::string::npos)
+      << r.status().to_string();
+}
+
+// The index entry's type and the chunk's type must agree; read_frame() checks it.
+TEST(ContainerReaderV1_1, IndexAndChunkTypeMustAgree) {
+  RawPredicted keyframe_chunk;  // index says predicted, chunk is a keyframe
+  keyframe_chunk.chunk_type = 0x02;
+  RawPredicted predicted_chunk;  // index says keyframe, chunk is predicted
+  predicted_chunk.entry_type = 0;
+  predicted_chunk.distance = 0;
+  for (const RawPredicted& s : {keyframe_chunk, predicted_chunk}) {
+    auto r = open_bytes(build_raw_predicted(s));
+    ASSERT_TRUE(r.ok()) << r.status().to_string();
+    EXPECT_TRUE(r->read_frame(0).ok());
+    auto bad = r->read_frame(1);
+    EXPECT_EQ(bad.status().code(), StatusCode::kCorruptStream);
+    EXPECT_NE(bad.status().message().find("the index says"), std::string::npos)
+        << bad.status().to_string();
+  }
+}
+
+TEST(ContainerReaderV1_1, PredictedChunkOutsideTheIndexIsCorrupt) {
+  RawStream r;
+  r.header(1, 1);
+  r.sequence_header(1);
+  const uint64_t f0 = r.keyframe(0, {1}, 0);
+  const uint64_t end0 = r.bytes.size();
+  r.frame(0x03, 1, {2}, 1, 1);  // a well-formed predicted chunk no entry points at
+  r.index_and_footer({{0, 0, 0, end0 - f0}});
+  auto opened = open_bytes(r.bytes);
+  EXPECT_EQ(opened.status().code(), StatusCode::kCorruptStream);
+  EXPECT_NE(opened.status().message().find("not in the frame index"), std::string::npos)
+      << opened.status().to_string();
+}
+
+// Format 1.1 bytes that must decode forever: keyframe, predicted, keyframe, predicted.
+const std::vector<uint8_t> kGoldenV1_1 = {
+#include "golden_v1_1.inc"
+};
+
+std::vector<uint8_t> write_golden_v1_1() {
+  MemorySink sink;
+  ContainerWriter w(&sink);
+  SequenceHeader h;
+  h.frame_rate_num = 25;
+  h.frame_rate_den = 1;
+  h.quantization_bits = 11;
+  h.compression_level = 7;
+  h.gop = 2;
+  h.encoder = "meshcache 0.1.0";
+  h.settings = R"({"qp":11})";
+  EXPECT_TRUE(w.begin(h).ok());
+  EXPECT_TRUE(w.add_frame(FrameType::kKeyframe, 0, 4, 2, std::vector<uint8_t>{'D', 'R', 'A'}).ok());
+  EXPECT_TRUE(w.add_frame(FrameType::kPredicted, 0, 4, 2, std::vector<uint8_t>{'P', '1'}).ok());
+  EXPECT_TRUE(w.add_frame(FrameType::kKeyframe, 2, 300, 500, std::vector<uint8_t>{1, 2}).ok());
+  EXPECT_TRUE(w.add_frame(FrameType::kPredicted, 2, 301, 502, std::vector<uint8_t>{'P'}).ok());
+  EXPECT_TRUE(w.finish({-1.0f, 0.0f, 0.5f}, {1.0f, 2.0f, 4.5f}).ok());
+  return sink.take();
+}
+
+TEST(ContainerGoldenV1_1, DecodesAndIsReproducedByTheWriter) {
+  ASSERT_EQ(kGoldenV1_1.size(), 193u);
+  auto r = open_bytes(kGoldenV1_1);
+  ASSERT_TRUE(r.ok()) << r.status().to_string();
+  EXPECT_EQ(r->format_minor(), 1);
+  EXPECT_EQ(r->header().frame_count, 4u);
+  EXPECT_EQ(r->header().gop, 2u);
+  EXPECT_FALSE(r->metadata().has_value());
+  const std::vector<FrameInfo> expected = {
+      {0, FrameType::kKeyframe, 0, 4, 2, 90, 13},
+      {1, FrameType::kPredicted, 0, 4, 2, 103, 12},
+      {2, FrameType::kKeyframe, 2, 300, 500, 115, 14},
+      {3, FrameType::kPredicted, 2, 301, 502, 129, 13}};
+  EXPECT_EQ(r->frames(), expected);
+  EXPECT_EQ(*r->read_frame(0), (std::vector<uint8_t>{'D', 'R', 'A'}));
+  EXPECT_EQ(*r->read_frame(1), (std::vector<uint8_t>{'P', '1'}));
+  EXPECT_EQ(*r->read_frame(2), (std::vector<uint8_t>{1, 2}));
+  EXPECT_EQ(*r->read_frame(3), (std::vector<uint8_t>{'P'}));
+  EXPECT_EQ(r->keyframe_at_or_before(1), 0u);
+  EXPECT_EQ(r->keyframe_at_or_before(3), 2u);
+  EXPECT_EQ(write_golden_v1_1(), kGoldenV1_1);
+}
+
+TEST(ContainerHostileV1_1, EveryTruncatedPrefixFailsCleanly) {
+  const std::vector<uint8_t> full = write_predicted_stream(kKPPKPPP);
+  for (size_t n = 0; n < full.size(); ++n) {
+    std::unique_ptr<uint8_t[]> block(new uint8_t[n]);
+    std::copy(full.begin(), full.begin() + std::ptrdiff_t(n), block.get());
+    auto source = std::make_unique<MemorySource>(
+        MemorySource::view(std::span<const uint8_t>(block.get(), n)));
+    auto r = ContainerReader::open(std::move(source));
+    ASSERT_FALSE(r.ok()) << "prefix of " << n << " bytes opened";
+    EXPECT_EQ(r.status().code(), StatusCode::kCorruptStream) << r.status().to_string();
+  }
+}
+
+// Every single-bit flip of the 1.1 golden stream is detected with a stream error. Without CRC
+// checks (so that flips reach the type and distance checks) every flip must still either fail
+// with a stream error or open, and then each frame reads or fails with a stream error.
+TEST(ContainerHostileV1_1, EveryBitFlipIsDetected) {
+  const std::vector<uint8_t> good = write_golden_v1_1();
+  Limits no_crc;
+  no_crc.verify_checksums = false;
+  for (size_t byte = 0; byte < good.size(); ++byte) {
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<uint8_t> bad = good;
+      bad[byte] ^= uint8_t(1u << bit);
+      const Status s = open_and_read_all(bad);
+      ASSERT_FALSE(s.ok()) << "flip of byte " << byte << " bit " << bit << " went unnoticed";
+      EXPECT_TRUE(is_stream_error(s.code())) << s.to_string();
+      auto lax = open_bytes(bad, no_crc);
+      if (!lax.ok()) {
+        EXPECT_TRUE(is_stream_error(lax.status().code())) << lax.status().to_string();
+        continue;
+      }
+      for (uint32_t i = 0; i < lax->frames().size(); ++i) {
+        auto p = lax->read_frame(i);
+        if (!p.ok()) {
+          EXPECT_TRUE(is_stream_error(p.status().code())) << p.status().to_string();
+        }
+      }
+    }
+  }
+}
+
+TEST(ContainerHostileV1_1, EveryByteInvertedFailsCleanly) {
+  const std::vector<uint8_t> good = write_predicted_stream(kKPPKPPP);
+  for (size_t byte = 0; byte < good.size(); ++byte) {
+    std::vector<uint8_t> bad = good;
+    bad[byte] ^= 0xFF;
+    const Status s = open_and_read_all(bad);
+    ASSERT_FALSE(s.ok()) << "byte " << byte;
+    EXPECT_TRUE(is_stream_error(s.code())) << s.to_string();
+  }
 }
 
 }  // namespace
