@@ -3,8 +3,8 @@
 // is container_fuzz_replay, with decoder_fuzz.cpp decoder_fuzz_replay. Usage:
 //   container_fuzz_replay <file or directory>...
 // Exits 1 when no input file was found, or when a file's name states an expectation the reader
-// does not meet: "valid_*" must open and read every frame; "truncated_*", "flipped_*" and
-// "unsupported_*" must fail with a stream error. A crash or sanitizer report fails the run.
+// does not meet: "valid_*" must open and read every frame; "truncated_*", "flipped_*",
+// "corrupt_*" and "unsupported_*" must fail with a stream error. A crash or sanitizer report fails the run.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -48,7 +48,7 @@ bool meets_expectation(const std::string& path, const std::vector<uint8_t>& byte
   const std::string name = std::filesystem::path(path).filename().string();
   const bool must_pass = starts_with(name, "valid_");
   const bool must_fail = starts_with(name, "truncated_") || starts_with(name, "flipped_") ||
-                         starts_with(name, "unsupported_");
+                         starts_with(name, "corrupt_") || starts_with(name, "unsupported_");
   if (!must_pass && !must_fail) return true;
   const mc::Status s = open_and_read(bytes);
   if (must_pass && !s.ok()) {

@@ -1,9 +1,11 @@
 // Writes the seed corpus of the container fuzz target (fuzz/corpus/container): valid .mcs 1.0
-// streams of a few shapes, streams of a newer minor version with an extra chunk before the
-// index (skippable: must open; must-understand: must be rejected), plus truncated and
+// streams of a few shapes, 1.1 streams with predicted frames, streams with an extra chunk
+// before the index (skippable: must open; must-understand: must be rejected), 1.1 streams
+// whose index breaks a predicted-frame rule (must be rejected), plus truncated and
 // bit-flipped copies, each under 4 KB.
 //   make_container_corpus <output directory>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,21 +23,27 @@ std::vector<uint8_t> payload(uint32_t seed, size_t n) {
   return p;
 }
 
-// A stream of `frames` keyframes with `size`-byte payloads; zstd-compressed payloads when
+// A stream of `frames` frames with `size`-byte payloads, a keyframe every `gop` frames and
+// predicted frames between (gop 0 or 1: keyframes only); zstd-compressed payloads when
 // `compressed`, metadata when `metadata` is non-empty.
 std::vector<uint8_t> stream(uint32_t frames, size_t size, bool compressed,
-                            const std::string& metadata) {
+                            const std::string& metadata, uint32_t gop = 0) {
   MemorySink sink;
   ContainerWriter w(&sink);
   SequenceHeader h;
   h.frame_rate_num = 24;
   h.encoder = "meshcache 0.1.0";
   h.settings = R"({"qp":11,"cl":7})";
+  h.gop = gop;
   if (!w.begin(h).ok()) return {};
   for (uint32_t i = 0; i < frames; ++i) {
     std::vector<uint8_t> p = payload(i, size);
     if (compressed) p = zstd_compress(p, 3).value();
-    if (!w.add_frame(FrameType::kKeyframe, i, 8 * i, 12 * i, p).ok()) return {};
+    const bool key = gop <= 1 || i % gop == 0;
+    if (!w.add_frame(key ? FrameType::kKeyframe : FrameType::kPredicted, key ? i : i - 1, 8 * i,
+                     12 * i, p)
+             .ok())
+      return {};
   }
   if (!metadata.empty() && !w.set_metadata(metadata).ok()) return {};
   if (!w.finish({-1, -1, -1}, {1, 1, 1}).ok()) return {};
@@ -62,6 +70,46 @@ std::vector<uint8_t> with_extra_chunk(std::vector<uint8_t> bytes, uint16_t minor
   return bytes;
 }
 
+// `bytes` with the header's minor version set to `minor` (and its CRC fixed up).
+std::vector<uint8_t> with_minor(std::vector<uint8_t> bytes, uint16_t minor) {
+  store_le16(&bytes[6], minor);
+  store_le32(&bytes[12], crc32c(bytes.data(), 12));
+  return bytes;
+}
+
+// `bytes` with frame index entry `entry` given frame type `type` and reference distance
+// `distance` (both single-byte fields there, so the index keeps its size; its CRC is fixed
+// up). Empty when the stream has no such entry.
+std::vector<uint8_t> with_entry(std::vector<uint8_t> bytes, uint32_t entry, uint8_t type,
+                                uint8_t distance) {
+  const uint64_t index_offset = load_le64(&bytes[bytes.size() - 16]);
+  const std::span<const uint8_t> rest(bytes.data() + index_offset, bytes.size() - index_offset);
+  mc::fmt::ByteReader r(rest);
+  if (!r.read_u8().ok()) return {};
+  const auto body_size = r.read_varint();
+  if (!body_size.ok()) return {};
+  const size_t body = r.position();
+  const auto count = r.read_varint32();
+  if (!count.ok() || entry >= *count) return {};
+  for (uint32_t i = 0;; ++i) {
+    const size_t at = r.position();
+    if (!r.read_u8().ok()) return {};
+    const auto old_distance = r.read_varint32();
+    if (!old_distance.ok()) return {};
+    if (i == entry) {
+      if (r.position() != at + 2 || distance >= 0x80) return {};
+      bytes[index_offset + at] = type;
+      bytes[index_offset + at + 1] = distance;
+      break;
+    }
+    for (int field = 0; field < 4; ++field)
+      if (!r.read_varint().ok()) return {};
+  }
+  const size_t crc_at = index_offset + body + size_t(*body_size);
+  store_le32(&bytes[crc_at], crc32c(&bytes[index_offset], crc_at - index_offset));
+  return bytes;
+}
+
 bool save(const std::string& dir, const std::string& name, const std::vector<uint8_t>& b) {
   return write_file_atomic(dir + "/" + name, b).ok();
 }
@@ -84,6 +132,16 @@ int main(int argc, char** argv) {
        with_extra_chunk(stream(2, 30, false, R"({"v":"1.1"})"), 1, 0x80)},
       {"unsupported_must_understand_chunk.mcs",
        with_extra_chunk(stream(2, 30, false, ""), 1, 0x42)},
+      {"valid_v1_1_predicted_frames.mcs", stream(7, 24, false, R"({"gop":3})", 3)},
+      {"valid_v1_1_predicted_zstd.mcs", stream(5, 300, true, "", 4)},
+      {"unsupported_predicted_in_v1_0.mcs", with_minor(stream(3, 20, false, "", 3), 0)},
+      {"corrupt_predicted_distance_2.mcs", with_entry(stream(3, 20, false, "", 3), 2, 1, 2)},
+      {"corrupt_predicted_distance_0.mcs", with_entry(stream(3, 20, false, "", 3), 1, 1, 0)},
+      {"corrupt_predicted_first_frame.mcs", with_entry(stream(3, 20, false, "", 3), 0, 1, 1)},
+      {"corrupt_keyframe_entry_predicted_chunk.mcs",
+       with_entry(stream(3, 20, false, "", 3), 1, 0, 0)},
+      {"corrupt_predicted_entry_keyframe_chunk.mcs",
+       with_entry(stream(4, 20, false, "", 3), 3, 1, 1)},
   };
   bool ok = true;
   for (const auto& [name, bytes] : valid) {
