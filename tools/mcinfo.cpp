@@ -19,11 +19,15 @@ struct Options {
   bool check = false;
 };
 
+// JSON names the frame type as mcenc --json does ("key", "predicted"); the text table uses
+// one letter ("K", "P").
 const char* type_name(fmt::FrameType t) {
   return t == fmt::FrameType::kKeyframe ? "key" : "predicted";
 }
 
-nlohmann::json describe(const Decoder& d, uint64_t file_bytes) {
+// `minor` is the stream's format minor version (1.0 streams stay 1.0 whatever this library
+// writes).
+nlohmann::json describe(const Decoder& d, uint16_t minor, uint64_t file_bytes) {
   const fmt::SequenceHeader& h = d.header();
   nlohmann::json frames = nlohmann::json::array();
   uint64_t vertices = 0, payload = 0;
@@ -39,7 +43,7 @@ nlohmann::json describe(const Decoder& d, uint64_t file_bytes) {
     payload += f.size;
   }
   nlohmann::json j = {
-      {"format_version", std::to_string(fmt::kFormatMajor) + "." + std::to_string(fmt::kFormatMinor)},
+      {"format_version", std::to_string(fmt::kFormatMajor) + "." + std::to_string(minor)},
       {"encoder", h.encoder},
       {"settings", h.settings},
       {"frame_count", h.frame_count},
@@ -68,11 +72,11 @@ void print_text(const nlohmann::json& j) {
               bmax[2].get<double>());
   std::printf("size %llu bytes, %.2f bits/vertex\n", j["bytes"].get<unsigned long long>(),
               j["bits_per_vertex"].get<double>());
-  std::printf("\n%6s %-9s %6s %9s %9s %10s %10s\n", "frame", "type", "ref", "vertices",
+  std::printf("\n%6s %4s %6s %9s %9s %10s %10s\n", "frame", "type", "ref", "vertices",
               "triangles", "offset", "bytes");
   for (const auto& f : j["frames"])
-    std::printf("%6u %-9s %6u %9u %9u %10llu %10llu\n", f["index"].get<unsigned>(),
-                f["type"].get<std::string>().c_str(), f["reference"].get<unsigned>(),
+    std::printf("%6u %4s %6u %9u %9u %10llu %10llu\n", f["index"].get<unsigned>(),
+                f["type"] == "key" ? "K" : "P", f["reference"].get<unsigned>(),
                 f["vertices"].get<unsigned>(), f["triangles"].get<unsigned>(),
                 f["offset"].get<unsigned long long>(), f["bytes"].get<unsigned long long>());
   if (j.contains("metadata"))
@@ -81,9 +85,12 @@ void print_text(const nlohmann::json& j) {
 
 Status run(const Options& o) {
   MC_ASSIGN_OR_RETURN(Decoder decoder, Decoder::open_file(o.input));
+  // The Decoder does not expose the stream's minor version; the container reader does (it
+  // reads only the header, footer, sequence header and index again).
+  MC_ASSIGN_OR_RETURN(fmt::ContainerReader container, fmt::ContainerReader::open_file(o.input));
   std::error_code ec;
   const uint64_t bytes = std::filesystem::file_size(o.input, ec);
-  const nlohmann::json j = describe(decoder, ec ? 0 : bytes);
+  const nlohmann::json j = describe(decoder, container.format_minor(), ec ? 0 : bytes);
   if (o.json)
     std::printf("%s\n", j.dump(2).c_str());
   else
