@@ -3,6 +3,7 @@
 add_library(mc_matcher
   surface.cpp
   surface_distance.cpp  # corpus/bench: exact surface distances (mcbench, tests)
+  closest_point.cpp     # codec predictor: exact closest points on a surface
   # preprocess (thesis ch. 2): begin
   manifold.cpp
   preprocess.cpp
@@ -23,6 +24,10 @@ add_library(mc_matcher
   pair_validate.cpp
   patch_pair.cpp
   # matcher-II: end
+  # matcher-III (thesis ch. 5-7): begin
+  patch_sync.cpp
+  global_match.cpp
+  # matcher-III: end
 )
 target_link_libraries(mc_matcher PUBLIC mc_base Eigen3::Eigen PRIVATE mc_warnings CGAL::CGAL
   nanoflann::nanoflann Threads::Threads)

@@ -2,8 +2,25 @@
 // improvements of ch. 7): seed pairs -> patch pairs (matcher/patch_pair) -> a set of
 // non-overlapping, connected, synchronized patches whose union map is bijective.
 //
-// INTERFACE DRAFT (the lead, session 2): declared here so the codec can be written against it
-// while it is implemented; the implementation lands in global_match.cpp.
+// Algorithm 4 as implemented (details, defaults and measurements: spec/MATCHING.md, "Global
+// matching"):
+//   1. seed pairs: kDescriptors from find_seeds (ch. 3); kIdentity from a Poisson-disk spread
+//      of source points (spacing tied to the patch radius, deterministic order), each paired
+//      with its closest target point, ICP starting from the identity;
+//   2. every seed pair is matched non-adaptively (match_patch_pair), in parallel; the valid
+//      pairs under the acceptance threshold are sorted by error (lines 8-9);
+//   3. greedy acceptance from the lowest error (line 10): a pair is taken when it does not
+//      collide with a patch taken in the same round; a colliding one is re-matched in the next
+//      round against the grown exclusion (adaptive: a new patch may not use source triangles
+//      of accepted patches, nor interior target triangles of their images; it may use their
+//      boundary target triangles so that patches can connect), synchronized with the
+//      neighbours it shares source boundary vertices with (§5.1, matcher/patch_sync), and
+//      checked not to overlap their images;
+//   4. expansion (line 11): seeds on the unmatched side of the matched source domain's
+//      boundary, each started from the transform of the neighbouring patch, with the patch
+//      area reduced stage by stage (patch_area_fractions).
+// Rounds are evaluated in parallel over `threads` and accepted in a fixed order, so the
+// result depends only on the input and the options, never on the thread count.
 #pragma once
 
 #include <cstdint>
@@ -29,10 +46,21 @@ enum class Seeding : uint8_t {
 struct MatchOptions {
   Seeding seeding = Seeding::kDescriptors;
   SeedOptions seeds;        // kDescriptors
-  PairOptions pair;         // patch pair pipeline; pair.patch.area is replaced per stage
+  PairOptions pair;         // patch pair pipeline; pair.patch.area/radius, pair.icp_initial,
+                            // pair.trim_target and pair.build_map are set per candidate
   // Acceptance (§5.1): a patch is kept when its relative error (error_rel below) is under this.
   double max_error_rel = 1e-6;
   int threads = 0;          // 0: hardware concurrency; results do not depend on it
+  // Patch area per stage as fractions of the source area: stage 0 for the initial seeds
+  // (Algorithm 4 line 10), the following ones for the boundary expansion (line 11). Each is
+  // clamped to [min_patch_triangles, max_patch_triangles] x the mean source triangle area.
+  std::vector<double> patch_area_fractions = {1.0 / 16, 1.0 / 32, 1.0 / 64};
+  double min_patch_triangles = 60;
+  double max_patch_triangles = 1500;
+  // kIdentity: seeds at least seed_spacing x the stage-0 patch radius (sqrt(area / pi))
+  // apart. Expansion seeds use the same factor with each stage's radius.
+  double seed_spacing = 1.5;
+  int max_rounds = 8;       // acceptance rounds per stage (each re-matches deferred pairs)
 };
 
 // One accepted patch. Triangle and vertex ids are those of the meshes given to match_meshes.
@@ -52,13 +80,18 @@ struct MatchResult {
   std::vector<MatchedPatch> patches;  // in acceptance order
   double source_area = 0.0, target_area = 0.0;
   double source_area_fraction = 0.0, target_area_fraction = 0.0;  // matched / total
-  double error_per_area = 0.0;      // sum of errors / matched target area
+  double error_per_area = 0.0;      // area-weighted mean of Ẽ_tot: sum E_tot / sum (A_s + A_t)
   double error_per_area_rel = 0.0;  // the same / diag²
   double diagonal = 0.0;            // of the pair's bounding box
+  // Diagnostics: candidate pairs matched (match_patch_pair calls), those valid, those
+  // rejected by the threshold, by synchronization and by the overlap check.
+  uint64_t candidates = 0, valid_candidates = 0, over_threshold = 0, sync_failed = 0,
+           overlapping = 0;
 };
 
-// Matches `source` to `target`. Fails only for bad arguments or internal errors; two meshes
-// with nothing in common give an empty result.
+// Matches `source` to `target` (preprocessed surfaces: matcher/preprocess). Fails only for
+// bad arguments (empty meshes, out-of-range indices, non-finite positions, bad options) or
+// internal errors; two meshes with nothing in common give an empty result.
 StatusOr<MatchResult> match_meshes(const Surface& source, const Surface& target,
                                    const MatchOptions& options = {});
 

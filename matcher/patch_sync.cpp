@@ -1,0 +1,111 @@
+// Synchronization of a new patch pair with accepted neighbours: thesis §5.1, eqs. 5.1-5.2,
+// Algorithm 5 (see patch_sync.h for what is kept and what is skipped, and why).
+#include "matcher/patch_sync.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <unordered_map>
+
+namespace mc::match {
+
+namespace {
+
+double uv_extent(std::span<const Vec2> uv) {
+  Vec2 lo = Vec2::Constant(HUGE_VAL), hi = -lo;
+  for (const Vec2& p : uv) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return uv.empty() ? 0.0 : (hi - lo).norm();
+}
+
+Vec2 interpolate(std::span<const Vec2> uv, const Tri& t, double u, double v) {
+  return (1.0 - u - v) * uv[t[0]] + u * uv[t[1]] + v * uv[t[2]];
+}
+
+StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
+                               const PairOptions& options) {
+  SyncReport report;
+  const std::vector<uint32_t>& boundary = pair.source_param.boundary;
+  std::vector<size_t> shared_at;  // positions in `boundary`
+  for (size_t k = 0; k < boundary.size(); ++k) {
+    const uint32_t parent = pair.source.vertex_ids[boundary[k]];
+    if (parent < shared.has_image.size() && shared.has_image[parent]) shared_at.push_back(k);
+  }
+  report.shared_vertices = uint32_t(shared_at.size());
+  if (shared_at.empty()) return report;
+
+  std::unordered_map<uint32_t, uint32_t> local;  // parent target triangle -> local
+  for (uint32_t t = 0; t < pair.target.triangle_ids.size(); ++t) local[pair.target.triangle_ids[t]] = t;
+  std::vector<Vec2> anchors(boundary.size());
+  for (size_t k = 0; k < boundary.size(); ++k) anchors[k] = pair.aligned.uv[boundary[k]];
+  auto invalid = [&](const char* why) {
+    pair.valid = false;
+    pair.reason = why;
+    pair.map.reset();
+    report.valid = false;
+    return report;
+  };
+  // Algorithm 5, line 6: the shared vertices' anchors are their images in P_t's uv.
+  for (size_t k : shared_at) {
+    const SurfacePoint& q = shared.image[pair.source.vertex_ids[boundary[k]]];
+    const auto it = local.find(q.triangle);
+    if (it == local.end()) return invalid("sync_image_outside_target");
+    const Vec2 a = interpolate(pair.target_param.uv, pair.target.mesh.triangles[it->second], q.u, q.v);
+    report.max_anchor_shift = std::max(report.max_anchor_shift, (a - anchors[k]).norm());
+    anchors[k] = a;
+  }
+  MC_ASSIGN_OR_RETURN(pair.aligned, laplacian_align(pair.source_param.uv, pair.source_aligned.triangles,
+                                                    boundary, anchors, options.align));
+  const double tol = options.contact_tolerance * uv_extent(pair.target_param.uv);
+  pair.validation = validate_pair({&pair.source_aligned, pair.aligned.uv, boundary},
+                                  {&pair.target.mesh, pair.target_param.uv, pair.target_param.boundary},
+                                  tol);
+  if (!pair.validation.valid()) return invalid("sync_invalid_alignment");
+  MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv, pair.target.mesh,
+                                              pair.target_param.uv));
+  MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
+                                                     pair.target_param.uv, pair.target.mesh.triangles));
+  pair.map.emplace(std::move(map));
+  return report;
+}
+
+}  // namespace
+
+StatusOr<SyncReport> synchronize_pair(PatchPair& pair, const SharedImages& shared,
+                                      const PairOptions& options) {
+  if (!pair.valid) return invalid_argument("synchronize_pair: the pair is not valid");
+  if (shared.has_image.size() != shared.image.size())
+    return invalid_argument("synchronize_pair: has_image and image differ in size");
+  if (pair.aligned.uv.size() != pair.source.mesh.vertex_count() ||
+      pair.source_param.uv.size() != pair.source.mesh.vertex_count() ||
+      pair.target_param.uv.size() != pair.target.mesh.vertex_count())
+    return invalid_argument("synchronize_pair: parametrizations do not match the patches");
+  try {
+    return sync_impl(pair, shared, options);
+  } catch (const std::exception& e) {
+    return internal_error(std::string("synchronize_pair: ") + e.what());
+  }
+}
+
+std::vector<std::optional<SurfacePoint>> boundary_images(const PatchPair& pair) {
+  const std::vector<uint32_t>& boundary = pair.source_param.boundary;
+  std::vector<std::optional<SurfacePoint>> out(boundary.size());
+  if (!pair.map) return out;
+  // One incident triangle and corner per source vertex.
+  std::vector<std::pair<uint32_t, int>> corner(pair.source.mesh.vertex_count(), {UINT32_MAX, 0});
+  const std::vector<Tri>& tris = pair.source.mesh.triangles;
+  for (uint32_t t = 0; t < tris.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (corner[tris[t][size_t(k)]].first == UINT32_MAX) corner[tris[t][size_t(k)]] = {t, k};
+  for (size_t i = 0; i < boundary.size(); ++i) {
+    const auto [t, k] = corner[boundary[i]];
+    if (t == UINT32_MAX) continue;
+    const SurfacePoint p{t, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0};
+    std::optional<SurfacePoint> q = pair.map->to_target(p);
+    if (!q) continue;
+    q->triangle = pair.target.triangle_ids[q->triangle];
+    out[i] = *q;
+  }
+  return out;
+}
+
+}  // namespace mc::match
