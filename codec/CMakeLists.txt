@@ -13,6 +13,7 @@ add_library(mc_codec
   # mesh-io: end
   # keyframe-codec: begin
   keyframe_codec.cpp
+  predicted_frame.cpp
   encoder.cpp
   decoder.cpp
   # keyframe-codec: end
@@ -21,3 +22,16 @@ target_link_libraries(mc_codec PUBLIC mc_base mc_format PRIVATE mc_warnings drac
   TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_include_directories(mc_codec PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mc_codec PRIVATE MC_VERSION="${PROJECT_VERSION}")
+# Predicted frames are rebuilt with floating point that must give the same bits in the encoder
+# and the decoder (codec/predicted_frame.h): no fused multiply-add contraction.
+target_compile_options(mc_codec PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+
+# predictor: begin (the encoder side of predicted frames; needs the matcher, so the decoder
+# library above does not link it)
+if(MC_BUILD_MATCHER)
+  add_library(mc_predict frame_predictor.cpp)
+  target_link_libraries(mc_predict PUBLIC mc_codec mc_matcher PRIVATE mc_warnings
+    nanoflann::nanoflann nlohmann_json::nlohmann_json)
+  target_include_directories(mc_predict PUBLIC ${PROJECT_SOURCE_DIR})
+endif()
+# predictor: end

@@ -19,24 +19,54 @@ StatusOr<Decoder> Decoder::open_file(const std::string& path, const DecoderOptio
 }
 
 StatusOr<Mesh> Decoder::decode_frame(uint32_t index) {
+  MC_ASSIGN_OR_RETURN(DecodedFrame frame, decode_frame_state(index));
+  return std::move(frame.mesh);
+}
+
+StatusOr<DecodedFrame> Decoder::decode_frame_state(uint32_t index) {
   if (index >= frame_count())
     return invalid_argument("frame " + std::to_string(index) + " does not exist (stream has " +
                             std::to_string(frame_count()) + " frames)");
+  const uint32_t keyframe = reader_->keyframe_at_or_before(index);
+  uint32_t next = keyframe;
+  if (cached_index_ && *cached_index_ >= keyframe && *cached_index_ <= index) {
+    if (*cached_index_ == index) return cached_;
+    next = *cached_index_ + 1;
+  }
+  for (; next <= index; ++next) {
+    const bool predicted = frames()[next].type == fmt::FrameType::kPredicted;
+    auto frame = decode_one(next, predicted ? &cached_ : nullptr);
+    cached_index_.reset();
+    if (!frame.ok()) return frame.status();
+    cached_ = std::move(*frame);
+    cached_index_ = next;
+  }
+  return cached_;
+}
+
+StatusOr<DecodedFrame> Decoder::decode_one(uint32_t index, const DecodedFrame* reference) {
   const fmt::FrameInfo& info = frames()[index];
   const std::string where = "frame " + std::to_string(index);
-  if (info.type != fmt::FrameType::kKeyframe)
-    return unsupported_version(where + ": frame type " + std::to_string(int(info.type)) +
-                               " is not defined in format 1.0");
   auto payload = reader_->read_frame(index);
   if (!payload.ok()) return payload.status().with_context(where);
-  auto mesh = decode_keyframe(*payload, options_.limits.max_elements);
-  if (!mesh.ok()) return mesh.status().with_context(where);
-  if (mesh->vertex_count() != info.vertex_count || mesh->triangle_count() != info.triangle_count)
-    return corrupt_stream(where + ": decoded " + std::to_string(mesh->vertex_count()) +
-                          " vertices and " + std::to_string(mesh->triangle_count()) +
+  StatusOr<DecodedFrame> frame = internal_error(where + ": not decoded");
+  if (info.type == fmt::FrameType::kKeyframe) {
+    auto mesh = decode_keyframe(*payload, options_.limits.max_elements);
+    if (!mesh.ok()) return mesh.status().with_context(where);
+    frame = keyframe_state(std::move(*mesh));
+  } else {
+    if (!reference) return internal_error(where + ": predicted frame without its reference");
+    frame = decode_predicted_frame(*payload, *reference, header().quantization_bits,
+                                   options_.limits.max_elements);
+    if (!frame.ok()) return frame.status().with_context(where);
+  }
+  const Mesh& mesh = frame->mesh;
+  if (mesh.vertex_count() != info.vertex_count || mesh.triangle_count() != info.triangle_count)
+    return corrupt_stream(where + ": decoded " + std::to_string(mesh.vertex_count()) +
+                          " vertices and " + std::to_string(mesh.triangle_count()) +
                           " triangles, index promises " + std::to_string(info.vertex_count) +
                           " and " + std::to_string(info.triangle_count));
-  return mesh;
+  return frame;
 }
 
 }  // namespace mc

@@ -1,7 +1,10 @@
 // Decoder: a .mcs stream in, frames out. Treats every stream as untrusted: the container
 // checks structure, CRCs and limits (format/container.h); the decoder checks that every
-// decoded frame matches the counts its index entry promises. Random access decodes from the
-// nearest keyframe at or before the requested frame. Builds without CGAL.
+// decoded frame matches the counts its index entry promises. Keyframes are Draco meshes;
+// predicted frames (format 1.1) are rebuilt from the frame before them
+// (codec/predicted_frame.h). Random access decodes from the nearest keyframe at or before the
+// requested frame; the last decoded frame is kept, so sequential access decodes each frame
+// once. Builds without CGAL.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +14,7 @@
 
 #include "base/status.h"
 #include "codec/mesh.h"
+#include "codec/predicted_frame.h"
 #include "format/container.h"
 
 namespace mc {
@@ -33,6 +37,8 @@ class Decoder {
 
   // Decodes frame `index` (any order; sequential access is cheapest).
   StatusOr<Mesh> decode_frame(uint32_t index);
+  // The same, with persistent vertex ids and each vertex's source in frame index - 1.
+  StatusOr<DecodedFrame> decode_frame_state(uint32_t index);
   // The frame's payload as stored (a keyframe's payload is its Draco bitstream).
   StatusOr<std::vector<uint8_t>> frame_payload(uint32_t index) {
     return reader_->read_frame(index);
@@ -42,8 +48,12 @@ class Decoder {
   Decoder(std::unique_ptr<fmt::ContainerReader> reader, DecoderOptions options)
       : reader_(std::move(reader)), options_(options) {}
 
+  StatusOr<DecodedFrame> decode_one(uint32_t index, const DecodedFrame* reference);
+
   std::unique_ptr<fmt::ContainerReader> reader_;
   DecoderOptions options_;
+  std::optional<uint32_t> cached_index_;  // the frame in cached_
+  DecodedFrame cached_;
 };
 
 }  // namespace mc

@@ -1,26 +1,47 @@
 // Encoder: frames in, a .mcs stream out, in bounded memory (one frame at a time).
 //
-// Format v1.0 streams consist of keyframes only: every frame is a Draco mesh
-// (codec/keyframe_codec.h) in a keyframe chunk of the container (format/container.h). The
-// encoder decodes what it writes (the closed loop that predicted frames will need), so the
-// frame index records the decoded vertex and triangle counts a decoder must reproduce.
+// A group of frames starts with a keyframe (a Draco mesh, codec/keyframe_codec.h); with a
+// FramePredictor, later frames of the group may be predicted frames (format 1.1,
+// codec/predicted_frame.h) that reuse patches of the decoder's reconstruction of the frame
+// before. The loop is closed: the encoder decodes every payload it writes with the decoder's
+// own functions, and that reconstruction is the next frame's reference, so errors do not
+// drift. A predicted frame is written only when it is smaller than the frame's keyframe;
+// otherwise, after `gop` frames, or when the predictor finds nothing to reuse, a keyframe.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "base/status.h"
 #include "codec/keyframe_codec.h"
 #include "codec/mesh.h"
+#include "codec/predicted_frame.h"
 #include "format/container.h"
 
 namespace mc {
 
+// Plans predicted frames; codec/frame_predictor.h implements it with the matcher (which the
+// decoder does not need, so this library does not link it).
+class FramePredictor {
+ public:
+  virtual ~FramePredictor() = default;
+  // A predicted frame coding `frame` from `reference` (the decoder's reconstruction of the
+  // frame before), or nullopt when nothing can be reused.
+  virtual StatusOr<std::optional<PredictedFrame>> predict(const DecodedFrame& reference,
+                                                          const Mesh& frame,
+                                                          const KeyframeSettings& settings) = 0;
+  // The settings to record in the stream header (compact JSON object members, may be "").
+  virtual std::string settings_json() const { return ""; }
+};
+
 struct EncoderOptions {
   KeyframeSettings keyframe;  // --qp, --cl
-  bool intra = false;         // --intra: every frame a keyframe (the only kind in v1.0)
+  bool intra = false;         // --intra: every frame a keyframe
+  uint32_t gop = 30;          // --gop: longest keyframe interval (frames per group)
+  FramePredictor* predictor = nullptr;  // none (or intra): keyframes only; must outlive it
   uint32_t frame_rate_num = 0, frame_rate_den = 1;  // 0 = unknown
   std::string metadata_json;  // optional UTF-8 JSON stored in the metadata chunk
 };
@@ -33,6 +54,13 @@ struct FrameStats {
   uint32_t decoded_vertices = 0, decoded_triangles = 0;  // of the decoded frame
   uint64_t bytes = 0;        // bytes this frame adds to the stream (chunk + index entry)
   uint64_t draco_bytes = 0;  // per-frame Draco at the same qp/cl (the reference size)
+  // Predicted frames: how much of the decoded frame comes from reused patches.
+  uint32_t patches = 0;                // patches reused
+  uint32_t reused_triangles = 0;       // decoded triangles that are moved reference triangles
+  double reused_area_fraction = 0.0;   // their share of the decoded frame's area
+  uint64_t remainder_bytes = 0;        // the Draco remainder inside the payload
+  std::string keyframe_reason;         // why a keyframe ("first", "gop", "intra",
+                                       // "no reuse", "smaller", "empty")
   double encode_seconds = 0, decode_seconds = 0;
 };
 
@@ -49,9 +77,13 @@ class Encoder {
 
   uint32_t frame_count() const { return frame_count_; }
   // The decoder's reconstruction of the last frame added.
-  const Mesh& last_decoded() const { return last_decoded_; }
+  const Mesh& last_decoded() const { return last_.mesh; }
+  const DecodedFrame& last_decoded_state() const { return last_; }
 
  private:
+  struct Candidate;  // one coded form of a frame
+  Status write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes, FrameStats* stats);
+
   Encoder(fmt::ByteSink* sink, std::unique_ptr<fmt::ContainerWriter> writer,
           EncoderOptions options)
       : sink_(sink), writer_(std::move(writer)), options_(std::move(options)) {}
@@ -62,7 +94,8 @@ class Encoder {
   EncoderOptions options_;
   uint32_t frame_count_ = 0;
   Box3f bbox_;
-  Mesh last_decoded_;
+  DecodedFrame last_;
+  uint32_t since_keyframe_ = 0;  // frames since the last keyframe
   bool finished_ = false;
 };
 

@@ -11,7 +11,7 @@
 namespace mc {
 namespace {
 
-std::unique_ptr<draco::Mesh> to_draco(const Mesh& mesh) {
+std::unique_ptr<draco::Mesh> to_draco(const Mesh& mesh, std::span<const uint32_t> values = {}) {
   auto dm = std::make_unique<draco::Mesh>();
   const uint32_t n = uint32_t(mesh.vertex_count());
   dm->set_num_points(n);
@@ -22,6 +22,15 @@ std::unique_ptr<draco::Mesh> to_draco(const Mesh& mesh) {
   draco::PointAttribute* attribute = dm->attribute(id);
   for (uint32_t i = 0; i < n; ++i)
     attribute->SetAttributeValue(draco::AttributeValueIndex(i), mesh.positions[i].data());
+  if (!values.empty()) {
+    draco::GeometryAttribute generic;
+    generic.Init(draco::GeometryAttribute::GENERIC, nullptr, 1, draco::DT_UINT32, false,
+                 sizeof(uint32_t), 0);
+    const int gid = dm->AddAttribute(generic, /*identity_mapping=*/true, n);
+    draco::PointAttribute* ga = dm->attribute(gid);
+    for (uint32_t i = 0; i < n; ++i)
+      ga->SetAttributeValue(draco::AttributeValueIndex(i), &values[i]);
+  }
   dm->SetNumFaces(mesh.triangle_count());
   for (uint32_t f = 0; f < mesh.triangle_count(); ++f) {
     const Triangle& t = mesh.triangles[f];
@@ -45,14 +54,23 @@ Status validate(const KeyframeSettings& settings) {
 
 StatusOr<std::vector<uint8_t>> encode_keyframe(const Mesh& mesh,
                                                const KeyframeSettings& settings) {
+  return encode_labelled_mesh(mesh, {}, settings);
+}
+
+StatusOr<std::vector<uint8_t>> encode_labelled_mesh(const Mesh& mesh,
+                                                    std::span<const uint32_t> values,
+                                                    const KeyframeSettings& settings) {
   MC_RETURN_IF_ERROR(validate(settings));
+  if (!values.empty() && values.size() != mesh.vertex_count())
+    return invalid_argument("encode_labelled_mesh: " + std::to_string(values.size()) +
+                            " values for " + std::to_string(mesh.vertex_count()) + " vertices");
   if (mesh.empty()) return std::vector<uint8_t>();
   for (const Triangle& t : mesh.triangles)
     for (uint32_t v : t)
       if (v >= mesh.vertex_count())
         return invalid_argument("triangle index " + std::to_string(v) + " out of range (" +
                                 std::to_string(mesh.vertex_count()) + " vertices)");
-  const std::unique_ptr<draco::Mesh> dm = to_draco(mesh);
+  const std::unique_ptr<draco::Mesh> dm = to_draco(mesh, values);
   draco::Encoder encoder;
   encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION,
                                    settings.quantization_bits);
@@ -66,9 +84,13 @@ StatusOr<std::vector<uint8_t>> encode_keyframe(const Mesh& mesh,
   return std::vector<uint8_t>(buffer.data(), buffer.data() + buffer.size());
 }
 
-StatusOr<Mesh> decode_keyframe(std::span<const uint8_t> payload, uint64_t max_elements) {
-  Mesh mesh;
-  if (payload.empty()) return mesh;
+namespace {
+
+StatusOr<LabelledMesh> decode_draco(std::span<const uint8_t> payload, uint64_t max_elements,
+                                    bool with_values) {
+  LabelledMesh out;
+  Mesh& mesh = out.mesh;
+  if (payload.empty()) return out;
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(payload.data()), payload.size());
   auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
@@ -94,6 +116,17 @@ StatusOr<Mesh> decode_keyframe(std::span<const uint8_t> payload, uint64_t max_el
                                           mesh.positions[i].data()))
       return corrupt_stream("keyframe position " + std::to_string(i) + " cannot be read");
   }
+  if (with_values) {
+    const draco::PointAttribute* generic =
+        dm.GetNamedAttribute(draco::GeometryAttribute::GENERIC);
+    if (!generic || generic->num_components() != 1)
+      return corrupt_stream("payload has no one-component generic attribute");
+    out.values.resize(dm.num_points());
+    for (uint32_t i = 0; i < dm.num_points(); ++i)
+      if (!generic->ConvertValue<uint32_t, 1>(generic->mapped_index(draco::PointIndex(i)),
+                                              &out.values[i]))
+        return corrupt_stream("generic value " + std::to_string(i) + " cannot be read");
+  }
   mesh.triangles.resize(dm.num_faces());
   for (uint32_t f = 0; f < dm.num_faces(); ++f) {
     const draco::Mesh::Face& face = dm.face(draco::FaceIndex(f));
@@ -105,7 +138,21 @@ StatusOr<Mesh> decode_keyframe(std::span<const uint8_t> payload, uint64_t max_el
       mesh.triangles[f][size_t(k)] = v;
     }
   }
-  return mesh;
+  return out;
+}
+
+}  // namespace
+
+StatusOr<Mesh> decode_keyframe(std::span<const uint8_t> payload, uint64_t max_elements) {
+  MC_ASSIGN_OR_RETURN(LabelledMesh m, decode_draco(payload, max_elements, false));
+  return std::move(m.mesh);
+}
+
+StatusOr<LabelledMesh> decode_labelled_mesh(std::span<const uint8_t> payload,
+                                            uint64_t max_elements) {
+  return decode_draco(payload, max_elements, true);
 }
 
 }  // namespace mc
+
+

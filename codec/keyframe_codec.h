@@ -31,4 +31,18 @@ StatusOr<std::vector<uint8_t>> encode_keyframe(const Mesh& mesh, const KeyframeS
 StatusOr<Mesh> decode_keyframe(std::span<const uint8_t> payload,
                                uint64_t max_elements = uint64_t(1) << 28);
 
+// A Draco mesh with one unsigned integer per vertex besides its position (a GENERIC
+// attribute, coded losslessly): the remainder of a predicted frame and its weld values
+// (codec/predicted_frame.h). `values` has one entry per vertex.
+StatusOr<std::vector<uint8_t>> encode_labelled_mesh(const Mesh& mesh,
+                                                    std::span<const uint32_t> values,
+                                                    const KeyframeSettings& settings);
+struct LabelledMesh {
+  Mesh mesh;
+  std::vector<uint32_t> values;  // one per decoded vertex
+};
+// As decode_keyframe(); also fails when the payload has no one-component GENERIC attribute.
+StatusOr<LabelledMesh> decode_labelled_mesh(std::span<const uint8_t> payload,
+                                            uint64_t max_elements = uint64_t(1) << 28);
+
 }  // namespace mc

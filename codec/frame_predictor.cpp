@@ -1,0 +1,673 @@
+#include "codec/frame_predictor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+#include "codec/keyframe_codec.h"
+#include "matcher/closest_point.h"
+#include "matcher/point_kd_tree.h"
+#include "matcher/union_find.h"
+
+namespace mc {
+namespace {
+
+using match::Surface;
+using match::Vec3;
+using Vec3d = std::array<double, 3>;
+constexpr uint32_t kNone = UINT32_MAX;
+
+Vec3 to_eigen(const Vec3d& p) { return {p[0], p[1], p[2]}; }
+Vec3 to_eigen(const Vec3f& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
+Vec3d to_array(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
+// The decoder stores positions as float: compare what it will output.
+Vec3 as_float(const Vec3d& p) {
+  return {double(float(p[0])), double(float(p[1])), double(float(p[2]))};
+}
+
+uint64_t edge_key(uint32_t a, uint32_t b) { return (uint64_t(a) << 32) | b; }
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Vertices on a surface's open boundary or on a nonmanifold edge: a reused region must not
+// reach them (its boundary would mix seams with the surface's own boundary).
+std::vector<uint8_t> irregular_vertices(const Surface& s) {
+  std::unordered_map<uint64_t, int> count;
+  count.reserve(s.triangle_count() * 3);
+  for (const auto& t : s.triangles)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (a > b) std::swap(a, b);
+      ++count[edge_key(a, b)];
+    }
+  std::vector<uint8_t> out(s.vertex_count(), 0);
+  for (const auto& [key, n] : count)
+    if (n != 2) {
+      out[size_t(key >> 32)] = 1;
+      out[size_t(key & 0xffffffffu)] = 1;
+    }
+  return out;
+}
+
+// Splits the triangles in `tris` (all incident to vertex v) into fans connected through edges
+// at v; returns the fan id per entry.
+std::vector<uint32_t> fans_at(uint32_t v, std::span<const uint32_t> tris,
+                              const std::vector<match::Tri>& triangles) {
+  match::UnionFind uf(tris.size());
+  for (size_t i = 0; i < tris.size(); ++i)
+    for (size_t j = i + 1; j < tris.size(); ++j) {
+      int shared = 0;
+      for (uint32_t a : triangles[tris[i]])
+        for (uint32_t b : triangles[tris[j]])
+          if (a == b && a != v) ++shared;
+      if (shared > 0) uf.unite(uint32_t(i), uint32_t(j));
+    }
+  std::vector<uint32_t> fan(tris.size());
+  for (size_t i = 0; i < tris.size(); ++i) fan[i] = uf.find(uint32_t(i));
+  return fan;
+}
+
+// Directed boundary edges of a triangle subset, as next[a] = b with the subset on the left;
+// false when a vertex has two outgoing boundary edges. `interior_only`: skip edges that have
+// no opposite triangle in the whole surface either (the surface's own boundary).
+bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uint8_t> in_set,
+                   size_t vertex_count, bool interior_only,
+                   std::unordered_map<uint32_t, uint32_t>& next) {
+  std::unordered_map<uint64_t, uint32_t> in_directed, all_directed;
+  for (size_t f = 0; f < triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t key = edge_key(triangles[f][size_t(k)], triangles[f][size_t((k + 1) % 3)]);
+      ++all_directed[key];
+      if (in_set[f]) ++in_directed[key];
+    }
+  (void)vertex_count;
+  next.clear();
+  for (const auto& [key, n] : in_directed) {
+    const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+    if (in_directed.count(edge_key(b, a))) continue;
+    if (interior_only && !all_directed.count(edge_key(b, a))) continue;
+    if (!next.emplace(a, b).second) return false;
+  }
+  return true;
+}
+
+// Traces next[] into loops, each starting at its smallest vertex, loops ordered by it.
+bool trace_loops(const std::unordered_map<uint32_t, uint32_t>& next,
+                 std::vector<std::vector<uint32_t>>& loops) {
+  std::vector<uint32_t> starts;
+  starts.reserve(next.size());
+  for (const auto& [a, b] : next) starts.push_back(a);
+  std::sort(starts.begin(), starts.end());
+  std::unordered_map<uint32_t, uint8_t> seen;
+  loops.clear();
+  for (uint32_t s : starts) {
+    if (seen.count(s)) continue;
+    std::vector<uint32_t> loop;
+    uint32_t v = s;
+    while (!seen.count(v)) {
+      seen[v] = 1;
+      loop.push_back(v);
+      auto it = next.find(v);
+      if (it == next.end()) return false;
+      v = it->second;
+    }
+    if (v != s) return false;  // ran into another loop: not a simple boundary
+    loops.push_back(std::move(loop));
+  }
+  return true;
+}
+
+// One accepted patch of the matcher, with the map from parent source vertices to their
+// images on the new frame.
+struct PatchInfo {
+  const match::MatchedPatch* patch = nullptr;
+  std::unordered_map<uint32_t, uint32_t> local;  // parent source vertex -> local vertex
+  std::vector<uint32_t> corner_triangle;          // local vertex -> a local triangle
+  std::vector<uint8_t> corner_index;              // ... and its corner there
+
+  std::optional<Vec3> image(uint32_t parent_vertex) const {
+    auto it = local.find(parent_vertex);
+    if (it == local.end() || !patch->pair.map) return std::nullopt;
+    const uint32_t lv = it->second;
+    match::SurfacePoint sp{corner_triangle[lv], 0.0, 0.0};
+    if (corner_index[lv] == 1) sp.u = 1.0;
+    if (corner_index[lv] == 2) sp.v = 1.0;
+    auto t = patch->pair.map->to_target(sp);
+    if (!t) return std::nullopt;
+    return patch->pair.target.mesh.point(*t);
+  }
+};
+
+PatchInfo make_patch_info(const match::MatchedPatch& p) {
+  PatchInfo info;
+  info.patch = &p;
+  const auto& src = p.pair.source;
+  info.local.reserve(src.vertex_ids.size());
+  for (uint32_t l = 0; l < src.vertex_ids.size(); ++l) info.local.emplace(src.vertex_ids[l], l);
+  info.corner_triangle.assign(src.mesh.vertex_count(), 0);
+  info.corner_index.assign(src.mesh.vertex_count(), 0);
+  for (uint32_t t = uint32_t(src.mesh.triangle_count()); t-- > 0;)
+    for (int k = 0; k < 3; ++k) {
+      info.corner_triangle[src.mesh.triangles[t][size_t(k)]] = t;
+      info.corner_index[src.mesh.triangles[t][size_t(k)]] = uint8_t(k);
+    }
+  return info;
+}
+
+class Planner {
+ public:
+  Planner(const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings,
+          const PredictorOptions& options, PredictorStats& stats)
+      : ref_(reference), frame_(frame), settings_(settings), options_(options), stats_(stats) {}
+
+  StatusOr<std::optional<PredictedFrame>> run();
+
+ private:
+  Status prepare();
+  void initial_labels();
+  bool clean_reuse();                // topology of the reused region; true if it changed
+  Status place_vertices(bool* changed);  // residuals; drops what misses the surface
+  StatusOr<DecodedFrame> decode_reuse() const;
+  Status cover(const DecodedFrame& reused);
+  bool clean_remainder();
+  // Pairs and zips the loops; on failure fills `bad` with reused canonical vertices to drop.
+  bool zip(const DecodedFrame& reused, std::vector<uint32_t>& bad);
+  StatusOr<std::vector<uint8_t>> encode_remainder(const DecodedFrame& reused);
+  void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
+
+  const DecodedFrame& ref_;
+  const Mesh& frame_;
+  const KeyframeSettings& settings_;
+  const PredictorOptions& options_;
+  PredictorStats& stats_;
+
+  Surface R_, T_;
+  match::Adjacency r_vt_, t_vt_;
+  std::vector<uint8_t> r_irregular_, t_irregular_;
+  std::vector<Vec3d> normals_;
+  std::vector<Vec3> t_normals_;
+  std::optional<match::ClosestPointFinder> t_finder_;
+  double step_ = 0, tol_ = 0;
+  match::MatchResult match_;
+  std::vector<PatchInfo> patches_;
+
+  PredictedFrame plan_;
+  ReuseLayout layout_;
+  std::vector<uint8_t> in_b_;  // per frame triangle: in the remainder
+  std::vector<match::Tri> seam_;  // (kind << 31 | index) corners: see encode_remainder
+};
+
+constexpr uint32_t kReusedBit = 0x80000000u;  // a seam corner that is a reused vertex
+
+Status Planner::prepare() {
+  R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
+  T_ = match::surface_from_arrays(frame_.positions, frame_.triangles);
+  r_vt_ = match::vertex_triangles(R_);
+  t_vt_ = match::vertex_triangles(T_);
+  r_irregular_ = irregular_vertices(R_);
+  t_irregular_ = irregular_vertices(T_);
+  normals_ = reference_normals(ref_.mesh);
+  t_normals_ = match::vertex_normals(T_);
+  step_ = residual_step(ref_.mesh, settings_.quantization_bits);
+  tol_ = options_.max_error * bounding_box(frame_).diagonal();
+  if (!(step_ > 0) || !(tol_ > 0)) return invalid_argument("predictor: empty frame");
+  MC_ASSIGN_OR_RETURN(match::ClosestPointFinder finder, match::ClosestPointFinder::build(T_));
+  t_finder_.emplace(std::move(finder));
+  return Status();
+}
+
+void Planner::initial_labels() {
+  plan_.labels.assign(R_.triangle_count(), 0);
+  plan_.patches.clear();
+  for (const PatchInfo& info : patches_) {
+    const match::MatchedPatch& p = *info.patch;
+    std::array<double, 9> rot;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) rot[size_t(3 * r + c)] = p.rotation(r, c);
+    auto motion = quantize_motion(rot, to_array(p.translation), step_, ResidualMode::kNormal);
+    if (!motion.ok()) {
+      plan_.patches.push_back(PatchMotion());  // keeps label numbering; reuses nothing
+      continue;
+    }
+    plan_.patches.push_back(*motion);
+    const uint32_t label = uint32_t(plan_.patches.size());
+    for (uint32_t t : p.source_triangles)
+      if (t < plan_.labels.size() && plan_.labels[t] == 0) plan_.labels[t] = label;
+  }
+}
+
+bool Planner::clean_reuse() {
+  bool changed = false;
+  auto& labels = plan_.labels;
+  for (size_t f = 0; f < labels.size(); ++f) {
+    if (!labels[f]) continue;
+    for (uint32_t v : R_.triangles[f])
+      if (r_irregular_[v]) {
+        labels[f] = 0;
+        changed = true;
+        break;
+      }
+  }
+  // One fan of reused triangles per vertex.
+  std::vector<uint32_t> tris;
+  for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
+    tris.clear();
+    for (uint32_t t : r_vt_.of(v))
+      if (labels[t]) tris.push_back(t);
+    if (tris.size() < 2) continue;
+    const std::vector<uint32_t> fan = fans_at(v, tris, R_.triangles);
+    std::map<uint32_t, uint32_t> size;
+    for (uint32_t f : fan) ++size[f];
+    if (size.size() < 2) continue;
+    uint32_t best = fan[0];
+    for (const auto& [f, n] : size)
+      if (n > size[best]) best = f;
+    for (size_t i = 0; i < tris.size(); ++i)
+      if (fan[i] != best) labels[tris[i]] = 0;
+    changed = true;
+  }
+  // Components of at least min_component_triangles.
+  match::UnionFind uf(R_.triangle_count());
+  for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
+    uint32_t first = kNone;
+    for (uint32_t t : r_vt_.of(v))
+      if (labels[t]) {
+        if (first == kNone) first = t;
+        else uf.unite(first, t);
+      }
+  }
+  std::unordered_map<uint32_t, uint32_t> comp_size;
+  for (uint32_t f = 0; f < labels.size(); ++f)
+    if (labels[f]) ++comp_size[uf.find(f)];
+  for (uint32_t f = 0; f < labels.size(); ++f)
+    if (labels[f] && comp_size[uf.find(f)] < options_.min_component_triangles) {
+      labels[f] = 0;
+      changed = true;
+    }
+  return changed;
+}
+
+// Residuals of every reused vertex; a patch codes along normals unless more than 2% of its
+// vertices then miss the surface, else as vectors. Vertices without an image or still beyond
+// the tolerance, and triangles that fold, leave the reuse.
+Status Planner::place_vertices(bool* changed) {
+  *changed = false;
+  layout_ = reuse_layout(ref_.mesh, plan_.labels);
+  const size_t n = layout_.vertices.size();
+  std::vector<RigidMotion> motions;
+  for (const PatchMotion& p : plan_.patches) motions.push_back(dequantize_motion(p, step_));
+  std::vector<std::optional<Vec3>> image(n);
+  std::vector<int32_t> qn(n);
+  std::vector<std::array<int32_t, 3>> qv(n);
+  std::vector<uint8_t> fail_n(n), fail_v(n);
+  std::vector<Vec3d> pos_n(n), pos_v(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = layout_.vertices[i];
+    const uint32_t k = layout_.owner[i];
+    image[i] = patches_[k].image(v);
+    if (!image[i]) {
+      fail_n[i] = fail_v[i] = 1;
+      continue;
+    }
+    const RigidMotion& m = motions[k];
+    const Vec3d moved = m.apply({double(ref_.mesh.positions[v][0]),
+                                 double(ref_.mesh.positions[v][1]),
+                                 double(ref_.mesh.positions[v][2])});
+    const Vec3 d = *image[i] - to_eigen(moved);
+    const Vec3d nr = m.rotate(normals_[v]);
+    const double s = d.dot(to_eigen(nr));
+    qn[i] = int32_t(std::clamp(std::lround(s / step_), -(1l << 30), 1l << 30));
+    for (int a = 0; a < 3; ++a) {
+      pos_n[i][size_t(a)] = moved[size_t(a)] + double(qn[i]) * step_ * nr[size_t(a)];
+      qv[i][size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
+      pos_v[i][size_t(a)] = moved[size_t(a)] + double(qv[i][size_t(a)]) * step_;
+    }
+    fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
+    fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
+  }
+  // Per patch mode.
+  const size_t np = plan_.patches.size();
+  std::vector<uint64_t> count(np), failing_n(np), nonzero(np);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t k = layout_.owner[i];
+    ++count[k];
+    failing_n[k] += fail_n[i];
+    nonzero[k] += qn[i] != 0;
+  }
+  for (size_t k = 0; k < np; ++k) {
+    if (count[k] == 0) continue;
+    ResidualMode mode = ResidualMode::kNormal;
+    if (failing_n[k] * 50 > count[k]) mode = ResidualMode::kVector;
+    else if (nonzero[k] == 0) mode = ResidualMode::kNone;
+    plan_.patches[k].mode = mode;
+  }
+  plan_.residuals.clear();
+  std::vector<uint32_t> bad;
+  std::vector<Vec3d> decoded(n);
+  for (size_t i = 0; i < n; ++i) {
+    const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
+    const bool fails = mode == ResidualMode::kVector ? fail_v[i] : fail_n[i];
+    if (fails) bad.push_back(layout_.vertices[i]);
+    if (mode == ResidualMode::kNormal) plan_.residuals.push_back(qn[i]);
+    if (mode == ResidualMode::kVector)
+      for (int a = 0; a < 3; ++a) plan_.residuals.push_back(qv[i][size_t(a)]);
+    decoded[i] = mode == ResidualMode::kVector ? pos_v[i] : pos_n[i];
+  }
+  // Folds: a reused triangle whose decoded normal turns away from its moved reference normal.
+  std::vector<uint32_t> folded;
+  for (uint32_t f = 0; f < plan_.labels.size(); ++f) {
+    if (!plan_.labels[f]) continue;
+    const match::Tri& t = R_.triangles[f];
+    const Vec3 a = to_eigen(decoded[layout_.slot[t[0]]]), b = to_eigen(decoded[layout_.slot[t[1]]]),
+               c = to_eigen(decoded[layout_.slot[t[2]]]);
+    const Vec3 nd = (b - a).cross(c - a);
+    const RigidMotion& m = motions[plan_.labels[f] - 1];
+    const Vec3 nr = to_eigen(m.rotate(to_array(R_.triangle_cross(f))));
+    if (!(nd.dot(nr) > 0.2 * nd.norm() * nr.norm())) folded.push_back(f);
+  }
+  stats_.dropped_vertices += uint32_t(bad.size());
+  stats_.dropped_triangles += uint32_t(folded.size());
+  for (uint32_t v : bad)
+    for (uint32_t t : r_vt_.of(v)) plan_.labels[t] = 0;
+  for (uint32_t f : folded) plan_.labels[f] = 0;
+  *changed = !bad.empty() || !folded.empty();
+  return Status();
+}
+
+StatusOr<DecodedFrame> Planner::decode_reuse() const {
+  PredictedFrame reuse_only = plan_;
+  reuse_only.remainder.clear();
+  return reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28);
+}
+
+// New-frame triangles the reused region covers: all corners within the tolerance of it and
+// at least 0.3 of their mean edge length from its boundary.
+Status Planner::cover(const DecodedFrame& reused) {
+  const Mesh& a = reused.mesh;
+  in_b_.assign(T_.triangle_count(), 1);
+  if (a.triangles.empty()) return Status();
+  Surface A = match::surface_from_arrays(a.positions, a.triangles);
+  MC_ASSIGN_OR_RETURN(match::ClosestPointFinder a_finder, match::ClosestPointFinder::build(A));
+  std::unordered_map<uint32_t, uint32_t> next;
+  std::vector<uint8_t> all(A.triangle_count(), 1);
+  boundary_next(A.triangles, all, A.vertex_count(), false, next);
+  std::vector<Vec3> samples;
+  for (const auto& [p, q] : next)
+    for (int s = 0; s < 4; ++s)
+      samples.push_back(A.positions[p] + (A.positions[q] - A.positions[p]) * (s / 4.0));
+  match::PointCloud cloud{&samples};
+  match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  if (!samples.empty()) tree.buildIndex();
+  std::vector<uint8_t> covered(T_.vertex_count(), 0);
+  for (uint32_t v = 0; v < T_.vertex_count(); ++v) {
+    if (t_irregular_[v]) continue;
+    const Vec3& p = T_.positions[v];
+    if (a_finder.closest(p).distance > tol_) continue;
+    double len = 0;
+    int edges = 0;
+    for (uint32_t t : t_vt_.of(v))
+      for (uint32_t w : T_.triangles[t])
+        if (w != v) {
+          len += (T_.positions[w] - p).norm();
+          ++edges;
+        }
+    if (edges == 0) continue;
+    const double margin = 0.3 * len / edges;
+    if (!samples.empty()) {
+      uint32_t idx = 0;
+      double d2 = 0;
+      tree.knnSearch(p.data(), 1, &idx, &d2);
+      if (d2 < margin * margin) continue;
+    }
+    covered[v] = 1;
+  }
+  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+    const match::Tri& t = T_.triangles[f];
+    if (covered[t[0]] && covered[t[1]] && covered[t[2]]) in_b_[f] = 0;
+  }
+  return Status();
+}
+
+// One fan of remainder triangles per vertex: where there are several, the whole one-ring goes
+// back into the remainder. True if something changed.
+bool Planner::clean_remainder() {
+  bool changed = false;
+  std::vector<uint32_t> tris;
+  for (uint32_t v = 0; v < T_.vertex_count(); ++v) {
+    tris.clear();
+    bool any_out = false;
+    for (uint32_t t : t_vt_.of(v)) {
+      if (in_b_[t]) tris.push_back(t);
+      else any_out = true;
+    }
+    if (tris.size() < 2 || !any_out) continue;
+    const std::vector<uint32_t> fan = fans_at(v, tris, T_.triangles);
+    bool several = false;
+    for (uint32_t f : fan) several |= f != fan[0];
+    if (!several) continue;
+    for (uint32_t t : t_vt_.of(v)) in_b_[t] = 1;
+    changed = true;
+  }
+  return changed;
+}
+
+bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
+  seam_.clear();
+  bad.clear();
+  const Mesh& a = reused.mesh;
+  // Reused triangles are the first ones of the decoded mesh, all of it here.
+  std::vector<match::Tri> a_tris(a.triangles.begin(), a.triangles.end());
+  std::vector<uint8_t> all(a_tris.size(), 1);
+  std::unordered_map<uint32_t, uint32_t> a_next, b_next;
+  std::vector<std::vector<uint32_t>> a_loops, b_loops;
+  if (!boundary_next(a_tris, all, a.vertex_count(), false, a_next) ||
+      !trace_loops(a_next, a_loops))
+    return false;  // clean_reuse() guarantees simple loops; this is a safety net
+  if (!boundary_next(T_.triangles, in_b_, T_.vertex_count(), true, b_next) ||
+      !trace_loops(b_next, b_loops))
+    return false;
+  if (a_loops.empty() && b_loops.empty()) return true;
+  // Nearest reused boundary vertex of each remainder loop vertex votes for its loop.
+  std::vector<Vec3> a_points;
+  std::vector<uint32_t> a_loop_of;
+  for (uint32_t l = 0; l < a_loops.size(); ++l)
+    for (uint32_t v : a_loops[l]) {
+      a_points.push_back(to_eigen(a.positions[v]));
+      a_loop_of.push_back(l);
+    }
+  std::vector<std::vector<uint32_t>> partners(a_loops.size());
+  std::vector<uint32_t> b_partner(b_loops.size(), kNone);
+  if (!a_points.empty()) {
+    match::PointCloud cloud{&a_points};
+    match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree.buildIndex();
+    for (uint32_t l = 0; l < b_loops.size(); ++l) {
+      std::map<uint32_t, uint32_t> votes;
+      for (uint32_t v : b_loops[l]) {
+        uint32_t idx = 0;
+        double d2 = 0;
+        tree.knnSearch(T_.positions[v].data(), 1, &idx, &d2);
+        ++votes[a_loop_of[idx]];
+      }
+      uint32_t best = votes.begin()->first;
+      for (const auto& [loop, n] : votes)
+        if (n > votes[best]) best = loop;
+      b_partner[l] = best;
+      partners[best].push_back(l);
+    }
+  }
+  bool ok = true;
+  for (uint32_t l = 0; l < a_loops.size(); ++l)
+    if (partners[l].size() != 1) {
+      ok = false;
+      for (uint32_t v : a_loops[l]) bad.push_back(v);
+    }
+  if (!ok || a_loops.empty()) return ok && b_loops.empty();
+  // Zip each pair: walk the reused loop forward and the remainder loop backward.
+  for (uint32_t l = 0; l < a_loops.size(); ++l) {
+    const std::vector<uint32_t>& al = a_loops[l];
+    std::vector<uint32_t> bl = b_loops[partners[l][0]];
+    std::reverse(bl.begin(), bl.end());
+    const size_t n = al.size(), m = bl.size();
+    auto apos = [&](size_t i) { return to_eigen(a.positions[al[i % n]]); };
+    auto bpos = [&](size_t j) { return T_.positions[bl[j % m]]; };
+    size_t j0 = 0;
+    double best = INFINITY;
+    for (size_t j = 0; j < m; ++j) {
+      const double d = (bpos(j) - apos(0)).squaredNorm();
+      if (d < best) best = d, j0 = j;
+    }
+    size_t i = 0, j = 0;
+    while (i < n || j < m) {
+      const bool can_a = i < n, can_b = j < m;
+      bool advance_a;
+      if (!can_b) advance_a = true;
+      else if (!can_a) advance_a = false;
+      else advance_a = (apos(i + 1) - bpos(j0 + j)).squaredNorm() <=
+                       (apos(i) - bpos(j0 + j + 1)).squaredNorm();
+      const uint32_t ai = al[i % n] | kReusedBit, bj = bl[(j0 + j) % m];
+      if (advance_a) {
+        seam_.push_back({al[(i + 1) % n] | kReusedBit, ai, bj});
+        ++i;
+      } else {
+        seam_.push_back({bj, bl[(j0 + j + 1) % m], ai});
+        ++j;
+      }
+    }
+  }
+  return true;
+}
+
+// Remainder triangles and the seam as one mesh: new-frame vertices first use, then reused
+// boundary vertices welded to their canonical index.
+StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reused) {
+  Mesh rem;
+  std::vector<uint32_t> weld;
+  std::unordered_map<uint32_t, uint32_t> index;  // corner key -> remainder vertex
+  auto vertex = [&](uint32_t key) {
+    auto [it, inserted] = index.emplace(key, uint32_t(rem.positions.size()));
+    if (inserted) {
+      if (key & kReusedBit) {
+        const uint32_t c = key & ~kReusedBit;
+        rem.positions.push_back(reused.mesh.positions[c]);
+        weld.push_back(c + 1);
+      } else {
+        rem.positions.push_back(frame_.positions[key]);
+        weld.push_back(0);
+      }
+    }
+    return it->second;
+  };
+  uint32_t remainder = 0;
+  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+    if (!in_b_[f]) continue;
+    const match::Tri& t = T_.triangles[f];
+    rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
+    ++remainder;
+  }
+  for (const match::Tri& t : seam_) rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
+  stats_.remainder_triangles = remainder;
+  stats_.seam_triangles = uint32_t(seam_.size());
+  if (rem.triangles.empty()) return std::vector<uint8_t>();
+  return encode_labelled_mesh(rem, weld, settings_);
+}
+
+void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_components) {
+  std::vector<uint32_t> ref_vertices;
+  for (uint32_t c : canonical) ref_vertices.push_back(layout_.vertices[c]);
+  if (whole_components) {
+    match::UnionFind uf(R_.triangle_count());
+    for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
+      uint32_t first = kNone;
+      for (uint32_t t : r_vt_.of(v))
+        if (plan_.labels[t]) {
+          if (first == kNone) first = t;
+          else uf.unite(first, t);
+        }
+    }
+    std::vector<uint8_t> drop(R_.triangle_count(), 0);
+    for (uint32_t v : ref_vertices)
+      for (uint32_t t : r_vt_.of(v))
+        if (plan_.labels[t]) drop[uf.find(t)] = 1;
+    for (uint32_t f = 0; f < plan_.labels.size(); ++f)
+      if (plan_.labels[f] && drop[uf.find(f)]) plan_.labels[f] = 0, ++stats_.dropped_triangles;
+    return;
+  }
+  for (uint32_t v : ref_vertices)
+    for (uint32_t t : r_vt_.of(v))
+      if (plan_.labels[t]) plan_.labels[t] = 0, ++stats_.dropped_triangles;
+}
+
+StatusOr<std::optional<PredictedFrame>> Planner::run() {
+  MC_RETURN_IF_ERROR(prepare());
+  auto start = std::chrono::steady_clock::now();
+  MC_ASSIGN_OR_RETURN(match_, match::match_meshes(R_, T_, options_.match));
+  stats_.match_seconds = seconds_since(start);
+  start = std::chrono::steady_clock::now();
+  stats_.matched_patches = uint32_t(match_.patches.size());
+  if (match_.patches.empty()) {
+    stats_.failure = "the matcher found no patch";
+    return std::optional<PredictedFrame>();
+  }
+  for (const match::MatchedPatch& p : match_.patches) patches_.push_back(make_patch_info(p));
+  initial_labels();
+  for (int round = 0; round < options_.max_rounds; ++round) {
+    stats_.rounds = uint32_t(round + 1);
+    for (int iter = 0; iter < 16; ++iter) {
+      const bool topo = clean_reuse();
+      bool moved = false;
+      MC_RETURN_IF_ERROR(place_vertices(&moved));
+      if (!topo && !moved) break;
+    }
+    if (layout_.vertices.empty()) break;
+    MC_ASSIGN_OR_RETURN(DecodedFrame reused, decode_reuse());
+    MC_RETURN_IF_ERROR(cover(reused));
+    for (int k = 0; k < 8 && clean_remainder(); ++k) {
+    }
+    std::vector<uint32_t> bad;
+    if (!zip(reused, bad)) {
+      if (bad.empty()) break;
+      drop_around(bad, round + 2 >= options_.max_rounds);
+      continue;
+    }
+    MC_ASSIGN_OR_RETURN(plan_.remainder, encode_remainder(reused));
+    stats_.reused_triangles = 0;
+    for (uint32_t l : plan_.labels) stats_.reused_triangles += l != 0;
+    stats_.plan_seconds = seconds_since(start);
+    return std::optional<PredictedFrame>(std::move(plan_));
+  }
+  stats_.plan_seconds = seconds_since(start);
+  stats_.failure = layout_.vertices.empty() ? "nothing reusable within the error bound"
+                                            : "the seam could not be closed";
+  return std::optional<PredictedFrame>();
+}
+
+}  // namespace
+
+StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(
+    const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings) {
+  stats_ = PredictorStats();
+  if (reference.mesh.empty() || frame.empty()) {
+    stats_.failure = "empty frame";
+    return std::optional<PredictedFrame>();
+  }
+  Planner planner(reference, frame, settings, options_, stats_);
+  return planner.run();
+}
+
+std::string MatcherPredictor::settings_json() const {
+  nlohmann::json j;
+  j["max_error"] = options_.max_error;
+  j["seeding"] = options_.match.seeding == match::Seeding::kIdentity ? "identity" : "descriptors";
+  j["max_error_rel_match"] = options_.match.max_error_rel;
+  return j.dump();
+}
+
+}  // namespace mc

@@ -1,0 +1,482 @@
+#include "codec/predicted_frame.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "codec/keyframe_codec.h"
+#include "format/bytes.h"
+#include "format/compression.h"
+
+namespace mc {
+namespace {
+
+using Vec3d = std::array<double, 3>;
+constexpr uint32_t kNone = UINT32_MAX;
+constexpr int kZstdLevel = 19;
+constexpr uint8_t kPayloadFlags = 0;  // reserved, must be 0
+
+// Reused-vertex adjacency over the reused triangles, in canonical indices; for each vertex
+// only the neighbours that come earlier in canonical order (the decoded ones).
+struct EarlierNeighbours {
+  std::vector<uint32_t> offsets, items;
+};
+
+EarlierNeighbours earlier_neighbours(const Mesh& reference, std::span<const uint32_t> labels,
+                                     const ReuseLayout& layout) {
+  const size_t n = layout.vertices.size();
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  for (size_t f = 0; f < labels.size(); ++f) {
+    if (labels[f] == 0) continue;
+    const Triangle& t = reference.triangles[f];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = layout.slot[t[size_t(k)]], b = layout.slot[t[size_t((k + 1) % 3)]];
+      if (a == b) continue;
+      edges.emplace_back(std::max(a, b), std::min(a, b));  // (later, earlier)
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  EarlierNeighbours out;
+  out.offsets.assign(n + 1, 0);
+  for (const auto& e : edges) ++out.offsets[e.first + 1];
+  for (size_t i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
+  out.items.reserve(edges.size());
+  for (const auto& e : edges) out.items.push_back(e.second);  // sorted by later: in order
+  return out;
+}
+
+// Prediction of residual component `c` of canonical vertex `i`: the rounded mean of the same
+// component of its earlier neighbours with the same owner patch (0 when there are none).
+struct ResidualPredictor {
+  const ReuseLayout& layout;
+  const EarlierNeighbours& nb;
+  const std::vector<uint32_t>& first;  // per canonical vertex: index of its first residual
+  const std::vector<uint8_t>& count;   // per canonical vertex: residual count
+  int64_t predict(std::span<const int32_t> residuals, uint32_t i, int c) const {
+    int64_t sum = 0, n = 0;
+    for (uint32_t k = nb.offsets[i]; k < nb.offsets[i + 1]; ++k) {
+      const uint32_t j = nb.items[k];
+      if (layout.owner[j] != layout.owner[i] || count[j] != count[i]) continue;
+      sum += residuals[first[j] + uint32_t(c)];
+      ++n;
+    }
+    if (n == 0) return 0;
+    return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+  }
+};
+
+// Residual index layout: first residual and count per canonical vertex; total in *total.
+void residual_slots(const ReuseLayout& layout, std::span<const PatchMotion> patches,
+                    std::vector<uint32_t>& first, std::vector<uint8_t>& count, uint64_t* total) {
+  const size_t n = layout.vertices.size();
+  first.resize(n);
+  count.resize(n);
+  uint64_t at = 0;
+  for (size_t i = 0; i < n; ++i) {
+    first[i] = uint32_t(at);
+    count[i] = uint8_t(residual_count(patches[layout.owner[i]].mode));
+    at += count[i];
+  }
+  *total = at;
+}
+
+// Labels as (label, run) pairs over the reference triangles.
+std::vector<uint8_t> encode_labels(std::span<const uint32_t> labels) {
+  fmt::ByteWriter w;
+  for (size_t i = 0; i < labels.size();) {
+    size_t j = i;
+    while (j < labels.size() && labels[j] == labels[i]) ++j;
+    w.put_varint(labels[i]);
+    w.put_varint(j - i);
+    i = j;
+  }
+  return w.take();
+}
+
+Status decode_labels(std::span<const uint8_t> bytes, size_t triangles, uint32_t patches,
+                     std::vector<uint32_t>& labels) {
+  fmt::ByteReader r(bytes);
+  labels.clear();
+  labels.reserve(triangles);
+  while (!r.at_end()) {
+    MC_ASSIGN_OR_RETURN(const uint32_t label, r.read_varint32());
+    MC_ASSIGN_OR_RETURN(const uint64_t run, r.read_varint());
+    if (label > patches)
+      return corrupt_stream("predicted frame: label " + std::to_string(label) + " but " +
+                            std::to_string(patches) + " patches");
+    if (run == 0 || run > triangles - labels.size())
+      return corrupt_stream("predicted frame: label runs do not cover the " +
+                            std::to_string(triangles) + " reference triangles");
+    labels.insert(labels.end(), size_t(run), label);
+  }
+  if (labels.size() != triangles)
+    return corrupt_stream("predicted frame: labels cover " + std::to_string(labels.size()) +
+                          " of " + std::to_string(triangles) + " reference triangles");
+  return Status();
+}
+
+Status put_section(fmt::ByteWriter& w, std::span<const uint8_t> raw) {
+  if (raw.empty()) {
+    w.put_varint(0);
+    return Status();
+  }
+  MC_ASSIGN_OR_RETURN(std::vector<uint8_t> packed, fmt::zstd_compress(raw, kZstdLevel));
+  w.put_varint(packed.size());
+  w.put_bytes(packed);
+  return Status();
+}
+
+StatusOr<std::vector<uint8_t>> read_section(fmt::ByteReader& r, uint64_t max_output,
+                                            const char* name) {
+  MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
+  if (size > r.remaining())
+    return corrupt_stream(std::string("predicted frame: ") + name + " section runs past the payload");
+  MC_ASSIGN_OR_RETURN(auto bytes, r.read_bytes(size));
+  if (size == 0) return std::vector<uint8_t>();
+  auto raw = fmt::zstd_decompress(bytes, max_output);
+  if (!raw.ok()) return raw.status().with_context(std::string("predicted frame ") + name);
+  return raw;
+}
+
+Vec3d to_d(const Vec3f& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
+
+}  // namespace
+
+DecodedFrame keyframe_state(Mesh mesh) {
+  DecodedFrame f;
+  const size_t n = mesh.vertex_count();
+  f.mesh = std::move(mesh);
+  f.vertex_ids.resize(n);
+  for (size_t i = 0; i < n; ++i) f.vertex_ids[i] = uint32_t(i);
+  f.next_id = n;
+  f.source_vertex.assign(n, DecodedFrame::kNoSource);
+  return f;
+}
+
+int residual_count(ResidualMode mode) {
+  switch (mode) {
+    case ResidualMode::kNone: return 0;
+    case ResidualMode::kNormal: return 1;
+    case ResidualMode::kVector: return 3;
+  }
+  return 0;
+}
+
+ReuseLayout reuse_layout(const Mesh& reference, std::span<const uint32_t> labels) {
+  ReuseLayout layout;
+  const size_t nv = reference.vertex_count();
+  std::vector<uint32_t> owner(nv, kNone);
+  for (size_t f = 0; f < labels.size() && f < reference.triangle_count(); ++f) {
+    if (labels[f] == 0) continue;
+    for (uint32_t v : reference.triangles[f]) owner[v] = std::min(owner[v], labels[f] - 1);
+  }
+  layout.slot.assign(nv, kNone);
+  for (uint32_t v = 0; v < nv; ++v) {
+    if (owner[v] == kNone) continue;
+    layout.slot[v] = uint32_t(layout.vertices.size());
+    layout.vertices.push_back(v);
+    layout.owner.push_back(owner[v]);
+  }
+  return layout;
+}
+
+double residual_step(const Mesh& reference, int quantization_bits) {
+  if (quantization_bits < 1 || quantization_bits > 30) return 0.0;
+  const Box3f box = bounding_box(reference);
+  if (!box.valid()) return 0.0;
+  double extent = 0.0;
+  for (int a = 0; a < 3; ++a) extent = std::max(extent, double(box.max[a]) - double(box.min[a]));
+  if (extent <= 0.0) extent = 1.0;
+  return extent / double((uint64_t(1) << quantization_bits) - 1);
+}
+
+std::vector<std::array<double, 3>> reference_normals(const Mesh& reference) {
+  std::vector<Vec3d> n(reference.vertex_count(), Vec3d{0, 0, 0});
+  for (const Triangle& t : reference.triangles) {
+    const Vec3d a = to_d(reference.positions[t[0]]), b = to_d(reference.positions[t[1]]),
+                c = to_d(reference.positions[t[2]]);
+    const Vec3d e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const Vec3d e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3d cr{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                   e1[0] * e2[1] - e1[1] * e2[0]};
+    for (uint32_t v : t)
+      for (int k = 0; k < 3; ++k) n[v][size_t(k)] += cr[size_t(k)];
+  }
+  for (Vec3d& v : n) {
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (len > 0.0) {
+      v[0] /= len;
+      v[1] /= len;
+      v[2] /= len;
+    } else {
+      v = {0, 0, 0};
+    }
+  }
+  return n;
+}
+
+std::array<double, 3> RigidMotion::rotate(const std::array<double, 3>& v) const {
+  const auto& r = rotation;
+  return {r[0] * v[0] + r[1] * v[1] + r[2] * v[2], r[3] * v[0] + r[4] * v[1] + r[5] * v[2],
+          r[6] * v[0] + r[7] * v[1] + r[8] * v[2]};
+}
+
+std::array<double, 3> RigidMotion::apply(const std::array<double, 3>& p) const {
+  const Vec3d q = rotate(p);
+  return {q[0] + translation[0], q[1] + translation[1], q[2] + translation[2]};
+}
+
+RigidMotion dequantize_motion(const PatchMotion& motion, double step) {
+  const double s = 1.0 / double(1 << kRotationBits);
+  double x = motion.rotation[0] * s, y = motion.rotation[1] * s, z = motion.rotation[2] * s;
+  double w2 = 1.0 - x * x - y * y - z * z;
+  double w = w2 > 0.0 ? std::sqrt(w2) : 0.0;
+  const double len = std::sqrt(w * w + x * x + y * y + z * z);
+  if (len > 0.0) {
+    w /= len;
+    x /= len;
+    y /= len;
+    z /= len;
+  } else {
+    w = 1.0;
+  }
+  RigidMotion m;
+  m.rotation = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+  const double ts = step / double(1 << kTranslationBits);
+  for (int a = 0; a < 3; ++a) m.translation[size_t(a)] = motion.translation[size_t(a)] * ts;
+  return m;
+}
+
+StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
+                                      const std::array<double, 3>& translation, double step,
+                                      ResidualMode mode) {
+  // Shepperd's method for the quaternion of a rotation matrix.
+  double w, x, y, z;
+  const double tr = r[0] + r[4] + r[8];
+  if (tr > 0) {
+    const double s = std::sqrt(tr + 1.0) * 2;
+    w = 0.25 * s, x = (r[7] - r[5]) / s, y = (r[2] - r[6]) / s, z = (r[3] - r[1]) / s;
+  } else if (r[0] > r[4] && r[0] > r[8]) {
+    const double s = std::sqrt(1.0 + r[0] - r[4] - r[8]) * 2;
+    w = (r[7] - r[5]) / s, x = 0.25 * s, y = (r[1] + r[3]) / s, z = (r[2] + r[6]) / s;
+  } else if (r[4] > r[8]) {
+    const double s = std::sqrt(1.0 + r[4] - r[0] - r[8]) * 2;
+    w = (r[2] - r[6]) / s, x = (r[1] + r[3]) / s, y = 0.25 * s, z = (r[5] + r[7]) / s;
+  } else {
+    const double s = std::sqrt(1.0 + r[8] - r[0] - r[4]) * 2;
+    w = (r[3] - r[1]) / s, x = (r[2] + r[6]) / s, y = (r[5] + r[7]) / s, z = 0.25 * s;
+  }
+  if (!std::isfinite(w + x + y + z)) return invalid_argument("rotation is not finite");
+  if (w < 0) w = -w, x = -x, y = -y, z = -z;
+  const double len = std::sqrt(w * w + x * x + y * y + z * z);
+  PatchMotion m;
+  m.mode = mode;
+  const double rs = double(1 << kRotationBits) / len;
+  m.rotation = {int32_t(std::lround(x * rs)), int32_t(std::lround(y * rs)),
+                int32_t(std::lround(z * rs))};
+  const double ts = double(1 << kTranslationBits) / step;
+  for (int a = 0; a < 3; ++a) {
+    const double q = std::round(translation[size_t(a)] * ts);
+    if (!(std::abs(q) < 2147483647.0)) return invalid_argument("translation does not fit");
+    m.translation[size_t(a)] = int32_t(q);
+  }
+  return m;
+}
+
+StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& frame,
+                                                         const Mesh& reference) {
+  if (frame.labels.size() != reference.triangle_count())
+    return invalid_argument("predicted frame: one label per reference triangle needed");
+  for (uint32_t l : frame.labels)
+    if (l > frame.patches.size()) return invalid_argument("predicted frame: label out of range");
+  const ReuseLayout layout = reuse_layout(reference, frame.labels);
+  std::vector<uint32_t> first;
+  std::vector<uint8_t> count;
+  uint64_t total = 0;
+  residual_slots(layout, frame.patches, first, count, &total);
+  if (total != frame.residuals.size())
+    return invalid_argument("predicted frame: " + std::to_string(frame.residuals.size()) +
+                            " residuals, the layout needs " + std::to_string(total));
+  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout);
+  const ResidualPredictor predictor{layout, nb, first, count};
+
+  fmt::ByteWriter w;
+  w.put_u8(kPayloadFlags);
+  w.put_varint(frame.patches.size());
+  for (const PatchMotion& p : frame.patches) {
+    w.put_u8(uint8_t(p.mode));
+    for (int32_t v : p.rotation) w.put_svarint(v);
+    for (int32_t v : p.translation) w.put_svarint(v);
+  }
+  MC_RETURN_IF_ERROR(put_section(w, encode_labels(frame.labels)));
+  fmt::ByteWriter res;
+  for (uint32_t i = 0; i < layout.vertices.size(); ++i)
+    for (int c = 0; c < count[i]; ++c)
+      res.put_svarint(int64_t(frame.residuals[first[i] + uint32_t(c)]) -
+                      predictor.predict(frame.residuals, i, c));
+  MC_RETURN_IF_ERROR(put_section(w, res.bytes()));
+  w.put_varint(frame.remainder.size());
+  w.put_bytes(frame.remainder);
+  return w.take();
+}
+
+StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
+                                               const Mesh& reference, uint64_t max_elements) {
+  PredictedFrame frame;
+  fmt::ByteReader r(payload);
+  MC_ASSIGN_OR_RETURN(const uint8_t flags, r.read_u8());
+  if (flags != kPayloadFlags)
+    return corrupt_stream("predicted frame: reserved flags " + std::to_string(flags));
+  MC_ASSIGN_OR_RETURN(const uint64_t patches, r.read_varint());
+  const size_t triangles = reference.triangle_count();
+  // Each patch takes at least 7 bytes and reuses at least one triangle.
+  if (patches > triangles || patches * 7 > r.remaining())
+    return corrupt_stream("predicted frame: " + std::to_string(patches) + " patches for " +
+                          std::to_string(triangles) + " reference triangles");
+  frame.patches.resize(size_t(patches));
+  for (PatchMotion& p : frame.patches) {
+    MC_ASSIGN_OR_RETURN(const uint8_t mode, r.read_u8());
+    if (mode >= kResidualModeCount)
+      return corrupt_stream("predicted frame: residual mode " + std::to_string(mode));
+    p.mode = ResidualMode(mode);
+    for (int32_t* v : {&p.rotation[0], &p.rotation[1], &p.rotation[2], &p.translation[0],
+                       &p.translation[1], &p.translation[2]}) {
+      MC_ASSIGN_OR_RETURN(const int64_t x, r.read_svarint());
+      if (x < INT32_MIN || x > INT32_MAX)
+        return corrupt_stream("predicted frame: motion value out of range");
+      *v = int32_t(x);
+    }
+    const int64_t rx = p.rotation[0], ry = p.rotation[1], rz = p.rotation[2];
+    if (rx * rx + ry * ry + rz * rz > (int64_t(1) << (2 * kRotationBits)))
+      return corrupt_stream("predicted frame: rotation is not a unit quaternion");
+  }
+  // Labels: at most 2 varints of 10 bytes per triangle.
+  MC_ASSIGN_OR_RETURN(auto label_bytes, read_section(r, 20 * uint64_t(triangles) + 20, "labels"));
+  MC_RETURN_IF_ERROR(decode_labels(label_bytes, triangles, uint32_t(patches), frame.labels));
+  const ReuseLayout layout = reuse_layout(reference, frame.labels);
+  std::vector<uint32_t> first;
+  std::vector<uint8_t> count;
+  uint64_t total = 0;
+  residual_slots(layout, frame.patches, first, count, &total);
+  if (total > 3 * max_elements) return limit_exceeded("predicted frame: too many residuals");
+  MC_ASSIGN_OR_RETURN(auto res_bytes, read_section(r, 10 * total + 10, "residuals"));
+  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout);
+  const ResidualPredictor predictor{layout, nb, first, count};
+  fmt::ByteReader rr(res_bytes);
+  frame.residuals.resize(size_t(total));
+  for (uint32_t i = 0; i < layout.vertices.size(); ++i)
+    for (int c = 0; c < count[i]; ++c) {
+      MC_ASSIGN_OR_RETURN(const int64_t d, rr.read_svarint());
+      const int64_t v = d + predictor.predict(frame.residuals, i, c);
+      if (v < INT32_MIN || v > INT32_MAX)
+        return corrupt_stream("predicted frame: residual out of range");
+      frame.residuals[first[i] + uint32_t(c)] = int32_t(v);
+    }
+  if (!rr.at_end()) return corrupt_stream("predicted frame: bytes after the last residual");
+  MC_ASSIGN_OR_RETURN(const uint64_t remainder_size, r.read_varint());
+  if (remainder_size != r.remaining())
+    return corrupt_stream("predicted frame: remainder of " + std::to_string(remainder_size) +
+                          " bytes, " + std::to_string(r.remaining()) + " left");
+  MC_ASSIGN_OR_RETURN(auto rem, r.read_bytes(remainder_size));
+  frame.remainder.assign(rem.begin(), rem.end());
+  return frame;
+}
+
+StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
+                                             const PredictedFrame& frame, int quantization_bits,
+                                             uint64_t max_elements) {
+  const Mesh& ref = reference.mesh;
+  if (frame.labels.size() != ref.triangle_count())
+    return corrupt_stream("predicted frame: labels do not match the reference");
+  if (reference.vertex_ids.size() != ref.vertex_count())
+    return internal_error("reference frame without vertex ids");
+  const ReuseLayout layout = reuse_layout(ref, frame.labels);
+  const double step = residual_step(ref, quantization_bits);
+  if (!layout.vertices.empty() && !(step > 0.0))
+    return corrupt_stream("predicted frame: quantization bits " +
+                          std::to_string(quantization_bits) + " give no residual step");
+  const std::vector<Vec3d> normals = reference_normals(ref);
+  std::vector<RigidMotion> motions;
+  motions.reserve(frame.patches.size());
+  for (const PatchMotion& p : frame.patches) motions.push_back(dequantize_motion(p, step));
+
+  DecodedFrame out;
+  Mesh& mesh = out.mesh;
+  const size_t reused = layout.vertices.size();
+  mesh.positions.resize(reused);
+  out.vertex_ids.resize(reused);
+  out.source_vertex.resize(reused);
+  out.next_id = reference.next_id;
+  size_t at = 0;
+  for (size_t i = 0; i < reused; ++i) {
+    const uint32_t v = layout.vertices[i];
+    const PatchMotion& pm = frame.patches[layout.owner[i]];
+    const RigidMotion& m = motions[layout.owner[i]];
+    Vec3d p = m.apply(to_d(ref.positions[v]));
+    if (pm.mode == ResidualMode::kNormal) {
+      if (at >= frame.residuals.size()) return corrupt_stream("predicted frame: residuals short");
+      const Vec3d n = m.rotate(normals[v]);
+      const double d = double(frame.residuals[at++]) * step;
+      for (int a = 0; a < 3; ++a) p[size_t(a)] += d * n[size_t(a)];
+    } else if (pm.mode == ResidualMode::kVector) {
+      if (at + 3 > frame.residuals.size()) return corrupt_stream("predicted frame: residuals short");
+      for (int a = 0; a < 3; ++a) p[size_t(a)] += double(frame.residuals[at++]) * step;
+    }
+    for (int a = 0; a < 3; ++a) {
+      const float c = float(p[size_t(a)]);
+      if (!std::isfinite(c)) return corrupt_stream("predicted frame: vertex is not finite");
+      mesh.positions[i][size_t(a)] = c;
+    }
+    out.vertex_ids[i] = reference.vertex_ids[v];
+    out.source_vertex[i] = v;
+  }
+  if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
+  for (size_t f = 0; f < frame.labels.size(); ++f) {
+    if (frame.labels[f] == 0) continue;
+    const Triangle& t = ref.triangles[f];
+    mesh.triangles.push_back({layout.slot[t[0]], layout.slot[t[1]], layout.slot[t[2]]});
+  }
+  if (!frame.remainder.empty()) {
+    auto rem = decode_labelled_mesh(frame.remainder, max_elements);
+    if (!rem.ok()) return rem.status().with_context("predicted frame remainder");
+    const size_t nr = rem->mesh.vertex_count();
+    if (reused + nr > max_elements ||
+        mesh.triangles.size() + rem->mesh.triangle_count() > max_elements)
+      return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
+                            " vertices or triangles");
+    std::vector<uint32_t> index(nr);
+    for (size_t i = 0; i < nr; ++i) {
+      const uint32_t weld = rem->values[i];
+      if (weld > reused)
+        return corrupt_stream("predicted frame: weld value " + std::to_string(weld) + " but " +
+                              std::to_string(reused) + " reused vertices");
+      if (weld > 0) {
+        index[i] = weld - 1;
+        continue;
+      }
+      index[i] = uint32_t(mesh.positions.size());
+      mesh.positions.push_back(rem->mesh.positions[i]);
+      if (out.next_id > UINT32_MAX)
+        return limit_exceeded("predicted frame: more than 2^32 vertex ids in one group");
+      out.vertex_ids.push_back(uint32_t(out.next_id++));
+      out.source_vertex.push_back(DecodedFrame::kNoSource);
+    }
+    for (const Triangle& t : rem->mesh.triangles)
+      mesh.triangles.push_back({index[t[0]], index[t[1]], index[t[2]]});
+  }
+  return out;
+}
+
+StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,
+                                              const DecodedFrame& reference,
+                                              int quantization_bits, uint64_t max_elements) {
+  MC_ASSIGN_OR_RETURN(PredictedFrame frame,
+                      parse_predicted_frame(payload, reference.mesh, max_elements));
+  return reconstruct_predicted(reference, frame, quantization_bits, max_elements);
+}
+
+}  // namespace mc

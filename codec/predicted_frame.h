@@ -1,0 +1,119 @@
+// Predicted frames (format 1.1, spec/FORMAT.md "Predicted frame payload"): a frame rebuilt
+// from the decoded frame before it. Reference triangles are reused in patches (each patch a
+// set of reference triangles the matcher mapped bijectively onto the new frame, thesis ch.
+// 4-5); each patch moves rigidly and each of its vertices then moves by a quantized residual,
+// along the vertex normal or as a vector; what no patch covers (the remainder, with the seam
+// that joins it to the reused region) is a Draco mesh whose seam vertices are welded to reused
+// vertices. This file is the shared part: the payload's syntax and its decoding process.
+// The decoder needs nothing else; the encoder (codec/frame_predictor) fills a PredictedFrame
+// and checks it by decoding it with reconstruct_predicted().
+//
+// Everything here is deterministic: integer syntax, and the reconstruction's floating point
+// in a fixed order in double precision (the codec is compiled with -ffp-contract=off), so the
+// encoder's reconstruction and the decoder's output are the same bytes.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "base/status.h"
+#include "codec/mesh.h"
+
+namespace mc {
+
+// A decoded frame and what later frames need of it.
+struct DecodedFrame {
+  Mesh mesh;
+  // Persistent vertex ids: a reused vertex keeps the id it had in the reference frame, every
+  // other vertex gets the next unused id of its group (a keyframe numbers its vertices 0..n-1).
+  std::vector<uint32_t> vertex_ids;
+  uint64_t next_id = 0;  // a decoder fails (kLimitExceeded) before an id would pass 2^32-1
+  // For each vertex, the reference vertex it was moved from (kNoSource for new vertices).
+  std::vector<uint32_t> source_vertex;
+  static constexpr uint32_t kNoSource = UINT32_MAX;
+};
+
+// A keyframe's state: ids 0..n-1, no sources.
+DecodedFrame keyframe_state(Mesh mesh);
+
+enum class ResidualMode : uint8_t {
+  kNone = 0,    // the rigid motion alone
+  kNormal = 1,  // one value per vertex, along the rotated reference vertex normal
+  kVector = 2,  // three values per vertex
+};
+inline constexpr uint8_t kResidualModeCount = 3;
+
+// A patch's rigid motion, quantized: p' = R(q) p + t.
+struct PatchMotion {
+  std::array<int32_t, 3> rotation{};     // unit quaternion (x, y, z) x 2^kRotationBits, w >= 0
+  std::array<int32_t, 3> translation{};  // in units of step / 2^kTranslationBits
+  ResidualMode mode = ResidualMode::kNormal;
+};
+inline constexpr int kRotationBits = 20;
+inline constexpr int kTranslationBits = 6;
+
+struct PredictedFrame {
+  // One label per reference triangle: 0 = not reused, k = reused by patch k - 1.
+  std::vector<uint32_t> labels;
+  std::vector<PatchMotion> patches;
+  // Quantized residuals in units of the step, for the reused vertices in canonical order
+  // (ascending reference vertex index), 0, 1 or 3 values each by their owner patch's mode.
+  std::vector<int32_t> residuals;
+  // Draco mesh of the remainder and the seam, with one weld value per point (0: a new vertex,
+  // k: the k-th reused vertex in canonical order); empty when there is no remainder.
+  std::vector<uint8_t> remainder;
+};
+
+// The geometry both sides derive from the reference and the labels.
+struct ReuseLayout {
+  std::vector<uint32_t> vertices;  // reused reference vertices, ascending (canonical order)
+  std::vector<uint32_t> owner;     // per reused vertex: its patch (smallest incident label - 1)
+  std::vector<uint32_t> slot;      // per reference vertex: canonical index, or UINT32_MAX
+};
+ReuseLayout reuse_layout(const Mesh& reference, std::span<const uint32_t> labels);
+
+// The residual quantization step of a reference frame: its bounding box's longest side over
+// 2^qp - 1 (Draco's position step for the same qp). Positive for a non-empty reference.
+double residual_step(const Mesh& reference, int quantization_bits);
+
+// Area-weighted unit vertex normals of the reference, in double (zero for unused vertices).
+std::vector<std::array<double, 3>> reference_normals(const Mesh& reference);
+
+// The dequantized motion: row-major rotation and translation.
+struct RigidMotion {
+  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::array<double, 3> translation{};
+  std::array<double, 3> apply(const std::array<double, 3>& p) const;
+  std::array<double, 3> rotate(const std::array<double, 3>& v) const;
+};
+RigidMotion dequantize_motion(const PatchMotion& motion, double step);
+// Quantizes a rotation (row-major, orthonormal) and translation; kInvalidArgument when the
+// translation does not fit.
+StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& rotation,
+                                      const std::array<double, 3>& translation, double step,
+                                      ResidualMode mode);
+
+int residual_count(ResidualMode mode);
+
+// Payload bytes <-> PredictedFrame. The residual stream is predicted from already decoded
+// neighbours, so both need the reference. parse_predicted_frame() treats the bytes as
+// untrusted: every count is checked against the reference and `max_elements` before it
+// allocates; failures are kCorruptStream or kLimitExceeded.
+StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& frame,
+                                                         const Mesh& reference);
+StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
+                                               const Mesh& reference, uint64_t max_elements);
+
+// The decoding process: the new frame from the reference and a parsed payload.
+StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
+                                             const PredictedFrame& frame, int quantization_bits,
+                                             uint64_t max_elements);
+
+// Parse + reconstruct.
+StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,
+                                              const DecodedFrame& reference,
+                                              int quantization_bits, uint64_t max_elements);
+
+}  // namespace mc
