@@ -1,8 +1,8 @@
 // The .mcs container, format 1.1 (spec/FORMAT.md): a file header, a sequence header chunk,
 // one chunk per frame (a keyframe, or since 1.1 a frame predicted from the one before it)
-// holding the codec's opaque payload, an optional UTF-8 JSON metadata
-// chunk, a frame index chunk, and a fixed-size footer pointing at the index, so any keyframe
-// is found without scanning. Every chunk carries a CRC32C. A writer marks a stream 1.1 only
+// holding the codec's opaque payload, an optional UTF-8 JSON metadata chunk, a frame index
+// chunk, and a fixed-size footer pointing at the index, so any keyframe is found without
+// scanning. Every chunk carries a CRC32C. A writer marks a stream 1.1 only
 // when it holds a predicted frame, so keyframe-only streams are 1.0 byte for byte.
 //
 // ContainerWriter writes a stream front to back into a ByteSink and patches the header when
@@ -27,7 +27,8 @@
 namespace mc::fmt {
 
 // Version of the byte format (not of the library): a newer minor only adds chunks a decoder
-// may skip or trailing fields it may ignore; a newer major is rejected. kFormatMinor is the
+// may skip, trailing fields it may ignore, or meanings for reserved types that an older
+// decoder stops on (kUnsupportedVersion); a newer major is rejected. kFormatMinor is the
 // newest minor this library reads and writes; the writer stamps a stream with the oldest minor
 // that can hold it (1.0 without predicted frames, 1.1 with them).
 inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 1;
