@@ -7,9 +7,43 @@
 #include <exception>
 #include <unordered_map>
 
+#include "matcher/point_kd_tree.h"
+
 namespace mc::match {
 
 namespace {
+
+// Closest point on a patch surface: the triangles around its nearest vertices.
+class ClosestOnPatch {
+ public:
+  explicit ClosestOnPatch(const Surface& s)
+      : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)),
+        vt_(vertex_triangles(s)) {
+    tree_.buildIndex();
+  }
+  SurfacePoint query(const Vec3& p) const {
+    constexpr size_t kK = 8;
+    uint32_t idx[kK];
+    double d2[kK];
+    const size_t n = tree_.knnSearch(p.data(), kK, idx, d2);
+    SurfacePoint best;
+    double best_d = HUGE_VAL;
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t t : vt_.of(idx[i])) {
+        const TriangleProjection w = project_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
+        const SurfacePoint sp{t, w.u, w.v};
+        const double d = (s_.point(sp) - p).squaredNorm();
+        if (d < best_d) best_d = d, best = sp;
+      }
+    return best;
+  }
+
+ private:
+  const Surface& s_;
+  PointCloud cloud_;
+  PointKdTree tree_;
+  Adjacency vt_;
+};
 
 double uv_extent(std::span<const Vec2> uv) {
   Vec2 lo = Vec2::Constant(HUGE_VAL), hi = -lo;
@@ -21,22 +55,35 @@ Vec2 interpolate(std::span<const Vec2> uv, const Tri& t, double u, double v) {
   return (1.0 - u - v) * uv[t[0]] + u * uv[t[1]] + v * uv[t[2]];
 }
 
+// Checks 1-2 on the current pair.aligned, then the error and the map.
+StatusOr<bool> finish_pair(PatchPair& pair, const PairOptions& options) {
+  const double tol = options.contact_tolerance * uv_extent(pair.target_param.uv);
+  pair.validation = validate_pair({&pair.source_aligned, pair.aligned.uv, pair.source_param.boundary},
+                                  {&pair.target.mesh, pair.target_param.uv, pair.target_param.boundary},
+                                  tol);
+  if (!pair.validation.valid()) return false;
+  MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv, pair.target.mesh,
+                                              pair.target_param.uv));
+  MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
+                                                     pair.target_param.uv, pair.target.mesh.triangles));
+  pair.map.emplace(std::move(map));
+  return true;
+}
+
 StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
-                               const PairOptions& options) {
+                               const PairOptions& options, const SyncOptions& sync) {
   SyncReport report;
   const std::vector<uint32_t>& boundary = pair.source_param.boundary;
-  std::vector<size_t> shared_at;  // positions in `boundary`
-  for (size_t k = 0; k < boundary.size(); ++k) {
-    const uint32_t parent = pair.source.vertex_ids[boundary[k]];
-    if (parent < shared.has_image.size() && shared.has_image[parent]) shared_at.push_back(k);
+  const size_t n = pair.source.mesh.vertex_count();
+  std::vector<uint8_t> is_shared(n, 0);
+  for (uint32_t v : boundary) {
+    const uint32_t parent = pair.source.vertex_ids[v];
+    if (parent < shared.has_image.size() && shared.has_image[parent]) is_shared[v] = 1, ++report.shared_vertices;
   }
-  report.shared_vertices = uint32_t(shared_at.size());
-  if (shared_at.empty()) return report;
+  if (report.shared_vertices == 0 && !sync.project_interior) return report;
 
   std::unordered_map<uint32_t, uint32_t> local;  // parent target triangle -> local
   for (uint32_t t = 0; t < pair.target.triangle_ids.size(); ++t) local[pair.target.triangle_ids[t]] = t;
-  std::vector<Vec2> anchors(boundary.size());
-  for (size_t k = 0; k < boundary.size(); ++k) anchors[k] = pair.aligned.uv[boundary[k]];
   auto invalid = [&](const char* why) {
     pair.valid = false;
     pair.reason = why;
@@ -45,33 +92,53 @@ StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
     return report;
   };
   // Algorithm 5, line 6: the shared vertices' anchors are their images in P_t's uv.
-  for (size_t k : shared_at) {
-    const SurfacePoint& q = shared.image[pair.source.vertex_ids[boundary[k]]];
+  std::vector<Vec2> anchor(n);
+  for (uint32_t v = 0; v < n; ++v) {
+    if (!is_shared[v]) continue;
+    const SurfacePoint& q = shared.image[pair.source.vertex_ids[v]];
     const auto it = local.find(q.triangle);
     if (it == local.end()) return invalid("sync_image_outside_target");
-    const Vec2 a = interpolate(pair.target_param.uv, pair.target.mesh.triangles[it->second], q.u, q.v);
-    report.max_anchor_shift = std::max(report.max_anchor_shift, (a - anchors[k]).norm());
-    anchors[k] = a;
+    anchor[v] = interpolate(pair.target_param.uv, pair.target.mesh.triangles[it->second], q.u, q.v);
+    report.max_anchor_shift = std::max(report.max_anchor_shift, (anchor[v] - pair.aligned.uv[v]).norm());
   }
+  const std::vector<Vec2> laplacian_uv = pair.aligned.uv;
+  if (sync.project_interior) {
+    const ClosestOnPatch closest(pair.target.mesh);
+    std::vector<Vec2> uv(n);
+    for (uint32_t v = 0; v < n; ++v) {
+      if (is_shared[v]) {
+        uv[v] = anchor[v];
+        continue;
+      }
+      const SurfacePoint q = closest.query(pair.source_aligned.positions[v]);
+      uv[v] = interpolate(pair.target_param.uv, pair.target.mesh.triangles[q.triangle], q.u, q.v);
+    }
+    pair.aligned.uv = std::move(uv);
+    pair.aligned.steps = 1;
+    pair.aligned.max_anchor_error = 0.0;
+    MC_ASSIGN_OR_RETURN(const bool ok, finish_pair(pair, options));
+    if (ok) return report.projected = true, report;
+    if (report.shared_vertices == 0) {  // back to the pair as patch_pair validated it
+      pair.aligned.uv = laplacian_uv;
+      MC_ASSIGN_OR_RETURN(const bool back, finish_pair(pair, options));
+      if (!back) return invalid("sync_invalid_alignment");
+      return report;
+    }
+  }
+  std::vector<Vec2> targets(boundary.size());
+  for (size_t k = 0; k < boundary.size(); ++k)
+    targets[k] = is_shared[boundary[k]] ? anchor[boundary[k]] : laplacian_uv[boundary[k]];
   MC_ASSIGN_OR_RETURN(pair.aligned, laplacian_align(pair.source_param.uv, pair.source_aligned.triangles,
-                                                    boundary, anchors, options.align));
-  const double tol = options.contact_tolerance * uv_extent(pair.target_param.uv);
-  pair.validation = validate_pair({&pair.source_aligned, pair.aligned.uv, boundary},
-                                  {&pair.target.mesh, pair.target_param.uv, pair.target_param.boundary},
-                                  tol);
-  if (!pair.validation.valid()) return invalid("sync_invalid_alignment");
-  MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv, pair.target.mesh,
-                                              pair.target_param.uv));
-  MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
-                                                     pair.target_param.uv, pair.target.mesh.triangles));
-  pair.map.emplace(std::move(map));
+                                                    boundary, targets, options.align));
+  MC_ASSIGN_OR_RETURN(const bool ok, finish_pair(pair, options));
+  if (!ok) return invalid("sync_invalid_alignment");
   return report;
 }
 
 }  // namespace
 
 StatusOr<SyncReport> synchronize_pair(PatchPair& pair, const SharedImages& shared,
-                                      const PairOptions& options) {
+                                      const PairOptions& options, const SyncOptions& sync) {
   if (!pair.valid) return invalid_argument("synchronize_pair: the pair is not valid");
   if (shared.has_image.size() != shared.image.size())
     return invalid_argument("synchronize_pair: has_image and image differ in size");
@@ -80,7 +147,7 @@ StatusOr<SyncReport> synchronize_pair(PatchPair& pair, const SharedImages& share
       pair.target_param.uv.size() != pair.target.mesh.vertex_count())
     return invalid_argument("synchronize_pair: parametrizations do not match the patches");
   try {
-    return sync_impl(pair, shared, options);
+    return sync_impl(pair, shared, options, sync);
   } catch (const std::exception& e) {
     return internal_error(std::string("synchronize_pair: ") + e.what());
   }

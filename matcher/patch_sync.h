@@ -16,6 +16,15 @@
 // previous anchors (their closest target points); the pair is then validated again (§4.2
 // checks 1-3), its error recomputed (§4.3) and its map rebuilt (§4.2).
 //
+// Closest-point alignment (not in the thesis; spec/MATCHING.md): before the Laplacian
+// deformation, every source vertex (not only the boundary) is first placed at the target uv of
+// its closest point on the ICP-aligned target patch - the shared boundary vertices at their
+// images. When that map is an embedding inside the target (checks 1-2), it is kept: on a
+// surface matched to itself it is the identity (zero error), and for small motions it follows
+// the geometry instead of the two flattenings' distortion, which the boundary-only Laplacian
+// alignment leaves in the interior. Otherwise the thesis's boundary-anchored deformation is
+// used.
+//
 // Result: every shared boundary vertex maps to q(v) exactly (up to rounding), through P and
 // through Q. A shared boundary edge whose two images lie in one target triangle maps to the
 // same straight segment through both patches (both maps are affine there); an edge whose image
@@ -41,18 +50,24 @@ struct SharedImages {
   std::span<const SurfacePoint> image;
 };
 
+struct SyncOptions {
+  bool project_interior = true;  // try the closest-point alignment first (see above)
+};
+
 struct SyncReport {
   uint32_t shared_vertices = 0;  // source boundary vertices with an image
+  bool projected = false;         // the closest-point alignment was kept
   double max_anchor_shift = 0.0;  // largest uv move of a shared vertex's anchor
   bool valid = true;              // false: pair.valid was cleared, pair.reason says why
 };
 
 // Synchronizes a valid pair (from match_patch_pair, with PairOptions `options`) with the
-// images in `shared`. With no shared vertex the pair is left as it is. When the pair becomes
+// images in `shared`. With no shared vertex and project_interior off the pair is left as it
+// is. When the pair becomes
 // invalid (an image outside P's target patch, a fold, the source leaving the target) it is
 // marked so (pair.valid = false, pair.reason = "sync_..."); errors are for bad arguments.
 StatusOr<SyncReport> synchronize_pair(PatchPair& pair, const SharedImages& shared,
-                                      const PairOptions& options);
+                                      const PairOptions& options, const SyncOptions& sync = {});
 
 // The target surface points (on the parent target mesh) that `pair`'s map gives its source
 // boundary vertices, in the order of pair.source_param.boundary; nullopt where the image falls

@@ -17,3 +17,6 @@ mc_add_test(NAME patch_map_test SOURCES patch_map_test.cpp LIBS mc_matcher)
 mc_add_test(NAME patch_error_test SOURCES patch_error_test.cpp LIBS mc_matcher)
 mc_add_test(NAME pair_validate_test SOURCES pair_validate_test.cpp LIBS mc_matcher)
 mc_add_test(NAME patch_pair_test SOURCES patch_pair_test.cpp LIBS mc_matcher)
+# matcher-III: begin
+mc_add_test(NAME global_match_test SOURCES global_match_test.cpp LIBS mc_matcher)
+# matcher-III: end
