@@ -28,6 +28,7 @@ class Target {
   explicit Target(const Surface& s)
       : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
     vt_ = vertex_triangles(s);
+    vertex_normals_ = vertex_normals(s);
     normals_.resize(s.triangle_count());
     for (uint32_t t = 0; t < s.triangle_count(); ++t) {
       const Vec3 c = s.triangle_cross(t);
@@ -40,6 +41,7 @@ class Target {
 
   struct Hit {
     Vec3 point;
+    TriangleProjection at;  // barycentrics of `point` in `triangle`
     uint32_t triangle = 0;
     double distance = INFINITY;
     bool on_boundary = false;
@@ -61,6 +63,14 @@ class Target {
     return best;
   }
   const Vec3& normal(uint32_t t) const { return normals_[t]; }
+  // The target's vertex normals interpolated at a hit (unit; the face normal where they
+  // cancel).
+  Vec3 smooth_normal(const Hit& h) const {
+    const Tri& t = s_.triangles[h.triangle];
+    const Vec3 n = (1.0 - h.at.u - h.at.v) * vertex_normals_[t[0]] +
+                   h.at.u * vertex_normals_[t[1]] + h.at.v * vertex_normals_[t[2]];
+    return n.squaredNorm() > 1e-12 ? Vec3(n.normalized()) : normals_[h.triangle];
+  }
 
  private:
   void consider(const Vec3& p, uint32_t t, Hit& best) const {
@@ -71,7 +81,7 @@ class Target {
     const Vec3 q = proj.point(a, b, c);
     const double d = (q - p).norm();
     if (d >= best.distance) return;
-    best = {q, t, d, on_boundary(t, feature)};
+    best = {q, proj, t, d, on_boundary(t, feature)};
   }
   bool on_boundary(uint32_t t, int feature) const {
     if (feature < 3) return boundary_vertex_[s_.triangles[t][feature]] != 0;
@@ -97,6 +107,7 @@ class Target {
   PointKdTree tree_;
   Adjacency vt_;
   std::vector<Vec3> normals_;
+  std::vector<Vec3> vertex_normals_;
   std::vector<uint8_t> boundary_vertex_;
   std::vector<uint8_t> boundary_edges_;
 };
@@ -104,7 +115,7 @@ class Target {
 struct Pair {
   Vec3 p;  // transformed source point
   Vec3 q;  // closest target point
-  Vec3 n;  // target triangle normal
+  Vec3 n;  // the residual's normal: the target triangle's, or the symmetric normal sum
   double distance;
 };
 
@@ -120,8 +131,15 @@ std::vector<Pair> pair_points(const std::vector<Vec3>& moved, const std::vector<
     if (!std::isfinite(h.distance)) continue;
     if (opt.reject_target_boundary && h.on_boundary) continue;
     const Vec3& n = target.normal(h.triangle);
-    if (normals[i].squaredNorm() > 0 && (rotation * normals[i]).dot(n) < cos_max) continue;
-    pairs.push_back({moved[i], h.point, n, h.distance});
+    const Vec3 ns = rotation * normals[i];
+    if (normals[i].squaredNorm() > 0 && ns.dot(n) < cos_max) continue;
+    if (opt.objective != IcpObjective::kPointToPlane) {
+      const Vec3 sum = ns + target.smooth_normal(h);
+      pairs.push_back({moved[i], h.point, sum.squaredNorm() > 1e-12 ? Vec3(sum.normalized()) : n,
+                       h.distance});
+    } else {
+      pairs.push_back({moved[i], h.point, n, h.distance});
+    }
   }
   if (pairs.empty()) return pairs;
   std::vector<double> d(pairs.size());
@@ -141,39 +159,56 @@ double diagonal(const std::vector<Vec3>& p) {
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-// Normal equations of linearised eq. 4.2 (x = [omega, t]) plus the soft constraint.
+// Normal equations of the linearised objective plus the soft constraint, about the centre
+// `c` (conditioning; the symmetric step rotates about it). Unknowns x = [omega, t]: for
+// point-to-plane omega is the small rotation; for the symmetric objective it is the half
+// rotation a of Rusinkiewicz 2019 (eq. 8: residual (p - q).n + ((p + q) x n).a + n.t).
 void accumulate(const std::vector<Pair>& pairs, const IcpConstraint* c,
-                const RigidTransform& current, Mat6& A, Vec6& b) {
+                const RigidTransform& current, IcpObjective objective, const Vec3& centre,
+                Mat6& A, Vec6& b) {
   A.setZero();
   b.setZero();
+  const bool symmetric = objective != IcpObjective::kPointToPlane;
   for (const Pair& x : pairs) {
+    const Vec3 p = x.p - centre, q = x.q - centre;
     Vec6 j;
-    j << x.p.cross(x.n), x.n;
-    const double r = (x.p - x.q).dot(x.n);
+    j << (symmetric ? Vec3(p + q) : p).cross(x.n), x.n;
+    const double r = (p - q).dot(x.n);
     A += j * j.transpose();
     b += j * r;
   }
   if (c == nullptr || c->weight <= 0.0) return;
+  // The symmetric unknown a rotates by twice its angle: d(R p)/da = 2 (a x p).
+  const double lever = symmetric ? 2.0 : 1.0;
   for (size_t i = 0; i < c->source_points.size(); ++i) {
-    const Vec3 p = current.apply(c->source_points[i]);
-    const Vec3 e = p - c->target_points[i];
+    const Vec3 p = current.apply(c->source_points[i]) - centre;
+    const Vec3 e = p - (c->target_points[i] - centre);
     for (int k = 0; k < 3; ++k) {
       Vec6 j;
-      j << p.cross(Vec3::Unit(k)), Vec3::Unit(k);  // d/d omega of (omega x p)_k = (p x e_k)
+      j << lever * p.cross(Vec3::Unit(k)), Vec3::Unit(k);  // d/d omega of (omega x p)_k
       A += c->weight * j * j.transpose();
       b += c->weight * j * e[k];
     }
   }
 }
 
-RigidTransform solve_step(const Mat6& A, const Vec6& b) {
+RigidTransform solve_step(const Mat6& A, const Vec6& b, IcpObjective objective,
+                          const Vec3& centre) {
   const double damping = 1e-9 * std::max(A.trace(), 1e-300);
   const Vec6 x = -(A + damping * Mat6::Identity()).ldlt().solve(b);
-  RigidTransform step;
   const Vec3 w = x.head<3>();
-  const double angle = w.norm();
-  if (angle > 0) step.rotation = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-  step.translation = x.tail<3>();
+  const double norm = w.norm();
+  // Point-to-plane: the rotation exp(omega) then the translation. Symmetric (Rusinkiewicz
+  // 2019, eq. 9): R_h T(t) R_h with R_h the rotation by atan(|a|) about a.
+  Eigen::Matrix3d half = Eigen::Matrix3d::Identity();
+  const bool symmetric = objective != IcpObjective::kPointToPlane;
+  const double angle = symmetric ? std::atan(norm) : norm;
+  if (norm > 0) half = Eigen::AngleAxisd(angle, w / norm).toRotationMatrix();
+  RigidTransform step;
+  step.rotation = symmetric ? Eigen::Matrix3d(half * half) : half;
+  const Vec3 t = symmetric ? Vec3(half * x.tail<3>()) : Vec3(x.tail<3>());
+  // About the centre: p -> R (p - c) + c + t.
+  step.translation = centre - step.rotation * centre + t;
   return step;
 }
 
@@ -236,6 +271,27 @@ std::vector<Pair> pair_and_measure(const Source& src, const Target& target, cons
   return pairs;
 }
 
+// Gelfand et al. 2003: eigenvalue ratio of the scale-free point-to-plane covariance.
+double stability(const std::vector<Pair>& pairs) {
+  if (pairs.size() < 6) return 0.0;
+  Vec3 centre = Vec3::Zero();
+  for (const Pair& x : pairs) centre += x.p;
+  centre /= double(pairs.size());
+  double radius2 = 0;
+  for (const Pair& x : pairs) radius2 += (x.p - centre).squaredNorm();
+  const double scale = std::sqrt(radius2 / double(pairs.size()));
+  if (!(scale > 0)) return 0.0;
+  Mat6 A = Mat6::Zero();
+  for (const Pair& x : pairs) {
+    Vec6 j;
+    j << ((x.p - centre) / scale).cross(x.n), x.n;
+    A += j * j.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig(A, Eigen::EigenvaluesOnly);
+  const double top = eig.eigenvalues()[5];
+  return top > 0 ? std::max(0.0, eig.eigenvalues()[0]) / top : 0.0;
+}
+
 IcpResult run_icp(const Source& src, const Target& target, const RigidTransform& initial,
                   const IcpOptions& opt, const IcpConstraint* c) {
   IcpResult r;
@@ -244,10 +300,17 @@ IcpResult run_icp(const Source& src, const Target& target, const RigidTransform&
   for (r.iterations = 0; r.iterations < opt.max_iterations; ++r.iterations) {
     const std::vector<Pair> pairs = pair_and_measure(src, target, opt, moved, r);
     if (pairs.empty()) break;
+    // The symmetric step rotates both halves about the pairs' centroid (Rusinkiewicz 2019);
+    // point-to-plane keeps the thesis's linearisation about the origin.
+    Vec3 centre = Vec3::Zero();
+    if (opt.objective != IcpObjective::kPointToPlane) {
+      for (const Pair& x : pairs) centre += x.p;
+      centre /= double(pairs.size());
+    }
     Mat6 A;
     Vec6 b;
-    accumulate(pairs, c, r.transform, A, b);
-    const RigidTransform step = solve_step(A, b);
+    accumulate(pairs, c, r.transform, opt.objective, centre, A, b);
+    const RigidTransform step = solve_step(A, b, opt.objective, centre);
     double motion = 0;
     for (const Vec3& p : moved) motion = std::max(motion, (step.apply(p) - p).norm());
     r.transform = step * r.transform;
@@ -258,7 +321,9 @@ IcpResult run_icp(const Source& src, const Target& target, const RigidTransform&
     }
   }
   // Report the RMS and inliers of the final transform.
-  if (pair_and_measure(src, target, opt, moved, r).empty()) r.converged = false;
+  const std::vector<Pair> last = pair_and_measure(src, target, opt, moved, r);
+  if (last.empty()) r.converged = false;
+  r.stability = stability(last);
   return r;
 }
 
@@ -284,7 +349,9 @@ StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
   MC_RETURN_IF_ERROR(check_inputs(source, target, c));
   return at_boundary([&] {
     const Target t(target);
-    return run_icp(make_source(source, opt, 1), t, initial, opt, c);
+    const size_t n = source.vertex_count(), cap = opt.max_source_points;
+    const size_t stride = cap > 0 && n > cap ? (n + cap - 1) / cap : 1;
+    return run_icp(make_source(source, opt, stride), t, initial, opt, c);
   });
 }
 

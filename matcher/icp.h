@@ -12,6 +12,11 @@
 // freedom. The optional soft constraint (thesis ch. 7, "ICP modification") adds weighted
 // point-to-point terms pulling given source points toward given target points.
 //
+// Options beyond the thesis, both measured in spec/MATCHING.md: the symmetric objective of
+// Rusinkiewicz 2019 ("A symmetric objective function for ICP") instead of eq. 4.2, and the
+// geometric stability of the final pairing (Gelfand et al. 2003), which the pair matcher uses
+// to re-estimate an unstable motion on larger regions (matcher/patch_pair).
+//
 // Initial alignment from the seed pair (§4.1 with the refinement): translation maps
 // the source seed point onto the target seed point; rotation maps the source local frame
 // (seed normal plus principal axes of the area-weighted covariance of the patch within a
@@ -50,6 +55,18 @@ struct RigidTransform {
 // Rotation angle (radians) of a.rotation^T b.rotation: how far apart two rotations are.
 double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
 
+// The per-pair residual ICP minimises.
+enum class IcpObjective : uint8_t {
+  // Eq. 4.2 as the thesis writes it: (R s + t - q) . n_q with n_q the normal of the closest
+  // target triangle (Chen & Medioni 1992).
+  kPointToPlane,
+  // Symmetric point-to-plane (Rusinkiewicz, "A symmetric objective function for ICP", 2019):
+  // (R s + t - q) . (R n_s + n_q) with vertex normals on the source and normals interpolated
+  // from the target's vertex normals at q; both sides rotate by half of the step. Zero for
+  // points on a common circle, so re-tessellated curved surfaces do not pull sideways.
+  kSymmetric,
+};
+
 struct IcpOptions {
   int max_iterations = 60;
   // Converged when an iteration moves every source point by less than
@@ -62,6 +79,10 @@ struct IcpOptions {
   bool reject_target_boundary = true;
   int nearest_vertices = 4;           // target vertices whose triangles are searched
   double min_inlier_fraction = 0.2;   // fewer inliers: the result is not converged
+  IcpObjective objective = IcpObjective::kPointToPlane;
+  // icp_align only: pair at most about this many source vertices (every k-th vertex;
+  // Rusinkiewicz & Levoy 2001 uniform sampling); 0: all of them.
+  size_t max_source_points = 0;
 };
 
 // Soft constraint (ch. 7): adds weight * sum |R s_i + t - q_i|^2 to eq. 4.2.
@@ -79,6 +100,12 @@ struct IcpResult {
   bool converged = false;
   size_t inliers = 0;
   double inlier_fraction = 0.0;
+  // Geometric stability of the final pairing (Gelfand, Ikemoto, Rusinkiewicz, Levoy,
+  // "Geometrically stable sampling for the ICP algorithm", 2003): smallest over largest
+  // eigenvalue of the 6x6 point-to-plane covariance with positions centred and scaled to unit
+  // RMS radius. Near 0 the fit cannot see some motion (a plane slides, a sphere or cylinder
+  // turns about its axis) and the transform along it is set by noise.
+  double stability = 0.0;
 };
 
 // ICP from a given initial transform (e.g. identity, the codec's small-motion fast path).
