@@ -116,9 +116,52 @@ Status trim_target(const Surface& target_mesh, PatchPair& pair) {
   return Status::ok_status();
 }
 
+// The arguments of one match_patch_pair call.
+struct PairInputs {
+  const Surface& source_mesh;
+  const PatchContext& source_ctx;
+  const SurfacePoint& source_seed;
+  const Surface& target_mesh;
+  const PatchContext& target_ctx;
+  const SurfacePoint& target_seed;
+  std::span<const uint8_t> source_excluded, target_excluded;
+};
+
+// Step 2, when the fit is unstable (Gelfand et al. 2003, see PairOptions::min_icp_stability):
+// the motion from larger regions around the seeds, each step starting from the last motion.
+// An unconverged fit is also retried on the larger regions.
+Status stabilise_icp(const PairInputs& in, const PairOptions& options, PatchPair& pair) {
+  pair.icp_region_steps = 0;
+  PatchOptions region = options.patch;
+  // As many source points as the patch has, and a bounded number of iterations: the larger
+  // regions start next to the answer.
+  IcpOptions icp = options.icp;
+  icp.max_source_points = pair.source.mesh.vertex_count();
+  icp.max_iterations = std::min(icp.max_iterations, 30);
+  const double growth = std::max(options.icp_region_growth, 1.0);
+  for (int step = 0; step < options.icp_region_steps; ++step) {
+    if (pair.icp.converged && pair.icp.stability >= options.min_icp_stability) break;
+    region.area *= growth;
+    region.radius *= std::sqrt(growth);
+    MC_ASSIGN_OR_RETURN(const Patch source, extract_patch(in.source_mesh, in.source_ctx,
+                                                          in.source_seed, region,
+                                                          in.source_excluded));
+    MC_ASSIGN_OR_RETURN(const Patch target,
+                        extract_patch(in.target_mesh, in.target_ctx, in.target_seed,
+                                      target_options(region), in.target_excluded));
+    if (!source.valid() || !target.valid()) break;
+    MC_ASSIGN_OR_RETURN(const IcpResult r, icp_align(source.mesh, target.mesh, pair.icp.transform,
+                                                     icp, options.icp_constraint));
+    if (!r.converged || (pair.icp.converged && r.stability <= pair.icp.stability)) break;
+    pair.icp = r;
+    ++pair.icp_region_steps;
+  }
+  return Status::ok_status();
+}
+
 // Steps 2-5 for one target patch. Returns false (with pair.reason) when the pair is invalid.
-StatusOr<bool> try_target(const Surface& target_mesh, const PairOptions& options,
-                          PatchPair& pair) {
+StatusOr<bool> try_target(const PairInputs& in, const PairOptions& options, PatchPair& pair) {
+  const Surface& target_mesh = in.target_mesh;
   Lap lap;
   if (options.icp_initial) {
     MC_ASSIGN_OR_RETURN(pair.icp, icp_align(pair.source.mesh, pair.target.mesh, *options.icp_initial,
@@ -127,6 +170,7 @@ StatusOr<bool> try_target(const Surface& target_mesh, const PairOptions& options
     MC_ASSIGN_OR_RETURN(pair.icp, icp_from_seeds(pair.source, pair.target, options.icp,
                                                  options.icp_constraint));
   }
+  MC_RETURN_IF_ERROR(stabilise_icp(in, options, pair));
   lap.to(pair.timings.icp);
   if (!pair.icp.converged) return pair.reason = "icp_not_converged", false;
   pair.source_aligned = transformed(pair.source.mesh, pair.icp.transform);
@@ -182,7 +226,9 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
       pair.reason = "target_patch: " + std::string(patch_reject_name(pair.target.reject));
       continue;
     }
-    MC_ASSIGN_OR_RETURN(const bool ok, try_target(target_mesh, options, pair));
+    const PairInputs in{source_mesh, source_ctx, source_seed, target_mesh,
+                        target_ctx,  target_seed, source_excluded, target_excluded};
+    MC_ASSIGN_OR_RETURN(const bool ok, try_target(in, options, pair));
     lap = Lap();
     if (!ok) continue;
     pair.reason.clear();

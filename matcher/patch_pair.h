@@ -46,6 +46,15 @@ struct PairOptions {
   // of ch. 7 passed to either entry point.
   std::optional<RigidTransform> icp_initial;
   const IcpConstraint* icp_constraint = nullptr;
+  // ICP support region: when the patch pair's fit is not geometrically stable
+  // (IcpResult::stability below `min_icp_stability`: a nearly spherical or cylindrical patch
+  // turns about its axis by whatever the tessellation noise says), the motion is re-estimated
+  // on source/target regions grown around the same seeds by `icp_region_growth` (area) per
+  // step, at most `icp_region_steps` times, each ICP starting from the previous motion. A
+  // larger region's motion is kept only when it converged and is more stable. 0 steps: off.
+  double min_icp_stability = 0.005;
+  double icp_region_growth = 2.0;
+  int icp_region_steps = 2;
 };
 
 // Thread CPU time of each stage of one match_patch_pair call, summed over target attempts (ms).
@@ -66,6 +75,7 @@ struct PatchPair {
   std::optional<PatchMap> map;
   PairTimings timings;
   int attempts = 0;              // target extractions tried
+  int icp_region_steps = 2;      // larger ICP regions whose motion was kept (see PairOptions)
   uint32_t trimmed_target_triangles = 0;
   bool valid = false;
   std::string reason;            // why not valid ("" when valid)

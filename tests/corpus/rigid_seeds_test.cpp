@@ -55,11 +55,12 @@ TEST(RigidCorpusSeeds, ConsecutiveFramesFollowTheTrueMotion) {
 
 // Matcher II on the same pair: the ICP rotation of valid patch pairs is within 1 degree and the
 // translation within 0.5% of the diagonal of the ground truth for at least 90% of them (issue
-// "Matcher II"). NOT MET YET, so disabled: on 2026-12-14 it gave 18 of 23 valid pairs (78%)
-// with patches of 1/12 of the area, 6 of 16 with 1/40. Patches of a lumpy shape re-extracted
-// on a new grid slide along the surface; see spec/MATCHING.md, "Patch extraction and ICP".
-// Run it with --gtest_also_run_disabled_tests.
-TEST(RigidCorpusPatchPairs, DISABLED_IcpOfValidPairsMatchesTheTrueMotion) {
+// "Matcher II"). Patches of 1/12 of the area of a lumpy sphere are nearly spherical: ICP on the
+// patch alone turns about the sphere's centre by 1-5 degrees (18 of 23 within), whatever the
+// objective, because re-tessellation noise outweighs the weak bumps. The pair matcher then
+// re-estimates the motion on larger regions (PairOptions::min_icp_stability); measured 25 of
+// 27. See spec/MATCHING.md, "Patch extraction and ICP".
+TEST(RigidCorpusPatchPairs, IcpOfValidPairsMatchesTheTrueMotion) {
   corpus::GeneratorOptions o;
   o.kind = corpus::Kind::kRigid;
   o.resolution = 48;
