@@ -5,6 +5,11 @@
 // time) and per method the pair outcome (valid rate, Laplacian vs fallback, error).
 //
 // Usage: bench_patch_pair [frame_a.obj frame_b.obj] [--seeds N] [--triangles T] [--quick]
+//                         [--icp point_to_plane|symmetric] [--find-seeds]
+//                         [--icp-region-steps K]
+//   --find-seeds: seed pairs from Matcher I (find_seeds, first N) instead of the same
+//   triangle index on both frames (which only pairs like points when the frames share
+//   connectivity, as horse-gallop's do).
 //   (default: ../shared/corpus/real/horse-gallop/0001.obj and 0002.obj, 40 seeds, 500;
 //   --quick: only the default pipeline, no method comparison)
 #include <algorithm>
@@ -19,6 +24,7 @@
 #include "codec/mesh_io.h"
 #include "matcher/patch_pair.h"
 #include "matcher/preprocess.h"
+#include "matcher/seed_points.h"
 
 namespace {
 
@@ -46,23 +52,38 @@ bool load(const std::string& path, Surface& out) {
   return true;
 }
 
-std::vector<uint32_t> seeds_of(const Surface& s, int n) {
-  std::vector<uint32_t> seeds;
-  for (int k = 0; k < n; ++k) seeds.push_back(uint32_t((uint64_t(k) * 7919u) % s.triangle_count()));
+using Seeds = std::vector<std::pair<SurfacePoint, SurfacePoint>>;
+
+// n triangles spread over the source, each paired with the same index on the target.
+Seeds seeds_of(const Surface& s, int n) {
+  Seeds seeds;
+  for (int k = 0; k < n; ++k) {
+    const SurfacePoint p{uint32_t((uint64_t(k) * 7919u) % s.triangle_count()), 1.0 / 3, 1.0 / 3};
+    seeds.emplace_back(p, p);
+  }
+  return seeds;
+}
+
+// The first n seed pairs of Matcher I.
+Seeds found_seeds(const Surface& a, const Surface& b, int n) {
+  Seeds seeds;
+  auto found = find_seeds(a, b);
+  if (!found.ok()) return std::fprintf(stderr, "%s\n", found.status().to_string().c_str()), seeds;
+  for (const SeedPair& s : found->seeds)
+    if (int(seeds.size()) < n) seeds.emplace_back(s.source.point, s.target.point);
   return seeds;
 }
 
 // Stage times of valid pairs (median over seeds).
-void bench_pairs(const Surface& a, const Surface& b, const std::vector<uint32_t>& seeds,
+void bench_pairs(const Surface& a, const Surface& b, const Seeds& seeds,
                  const PairOptions& o, const char* label) {
   const PatchContext ca = make_patch_context(a), cb = make_patch_context(b);
   std::vector<double> total, ex, icp, par, al, val, err, map, tris_s, tris_t, erel;
   int valid = 0, fallback = 0;
   std::map<std::string, int> reasons;
-  for (uint32_t t : seeds) {
-    const SurfacePoint seed{t, 1.0 / 3, 1.0 / 3};
+  for (const auto& [source_seed, target_seed] : seeds) {
     const double t0 = now_ms();
-    auto pair = match_patch_pair(a, ca, seed, b, cb, seed, o);
+    auto pair = match_patch_pair(a, ca, source_seed, b, cb, target_seed, o);
     const double t1 = now_ms();
     if (!pair.ok()) {
       ++reasons["error: " + pair.status().to_string()];
@@ -92,13 +113,13 @@ void bench_pairs(const Surface& a, const Surface& b, const std::vector<uint32_t>
 }
 
 // Parametrization methods on the source patches alone (no fallback).
-void bench_methods(const Surface& a, const std::vector<uint32_t>& seeds, double area) {
+void bench_methods(const Surface& a, const Seeds& seeds, double area) {
   const PatchContext ca = make_patch_context(a);
   PatchOptions po;
   po.area = area;
   std::vector<Patch> patches;
-  for (uint32_t t : seeds) {
-    auto p = extract_patch(a, ca, {t, 1.0 / 3, 1.0 / 3}, po);
+  for (const auto& seed : seeds) {
+    auto p = extract_patch(a, ca, seed.first, po);
     if (p.ok() && p->valid()) patches.push_back(std::move(p).value());
   }
   std::printf("\nparametrization on %zu disk patches (no fallback):\n", patches.size());
@@ -128,10 +149,25 @@ int main(int argc, char** argv) {
   int n = 40;
   double triangles = 500;
   std::vector<std::string> files;
-  bool quick = false;
+  bool quick = false, find = false;
+  int region_steps = PairOptions().icp_region_steps;
+  IcpObjective objective = PairOptions().icp.objective;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) {
       quick = true;
+    } else if (!std::strcmp(argv[i], "--icp-region-steps") && i + 1 < argc) {
+      region_steps = std::max(0, std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--find-seeds")) {
+      find = true;
+    } else if (!std::strcmp(argv[i], "--icp") && i + 1 < argc) {
+      const std::string name = argv[++i];
+      if (name == "point_to_plane") {
+        objective = IcpObjective::kPointToPlane;
+      } else if (name == "symmetric") {
+        objective = IcpObjective::kSymmetric;
+      } else {
+        return std::fprintf(stderr, "unknown --icp %s\n", name.c_str()), 1;
+      }
     } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       n = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--triangles") && i + 1 < argc) {
@@ -143,8 +179,10 @@ int main(int argc, char** argv) {
   if (files.size() == 2) fa = files[0], fb = files[1];
   Surface a, b;
   if (!load(fa, a) || !load(fb, b)) return 2;
-  const std::vector<uint32_t> seeds = seeds_of(a, n);
+  const Seeds seeds = find ? found_seeds(a, b, n) : seeds_of(a, n);
   PairOptions o;
+  o.icp.objective = objective;
+  o.icp_region_steps = region_steps;
   o.patch.area = triangles * a.area() / double(a.triangle_count());
   std::printf("%s -> %s: %zu / %zu triangles, source patch area for ~%.0f triangles\n",
               fa.c_str(), fb.c_str(), a.triangle_count(), b.triangle_count(), triangles);
