@@ -41,3 +41,11 @@ if(MC_BUILD_MATCHER)
   target_compile_definitions(bench_seeds PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
 endif()
 # seeds: end
+
+# match: begin (bench_match: global matching of frame pairs, thesis ch. 5-6, Table 6.1 columns)
+if(MC_BUILD_MATCHER)
+  add_executable(bench_match bench_match.cpp)
+  target_link_libraries(bench_match PRIVATE mc_matcher mc_codec mc_warnings)
+  target_compile_definitions(bench_match PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
+endif()
+# match: end

@@ -134,6 +134,7 @@ struct Evaluated {
   std::optional<PatchPair> pair;  // set when valid, synchronized and under the threshold
   double error_rel = 0.0;
   bool valid = false, over_threshold = false, sync_failed = false;
+  std::string reason;  // why match_patch_pair found the pair invalid
 };
 
 // An accepted patch's bookkeeping beyond MatchedPatch.
@@ -177,10 +178,13 @@ class GlobalMatcher {
   }
 
  private:
+  // Stage 0's area clamped to the triangle bounds; later stages keep the fractions' ratios
+  // to stage 0 (so the sizes still decrease when the clamp is active), floored at the minimum.
   double stage_area(size_t stage) const {
-    const double a = o_.patch_area_fractions[stage] * r_.source_area;
-    return std::clamp(a, o_.min_patch_triangles * mean_triangle_area_,
-                      o_.max_patch_triangles * mean_triangle_area_);
+    const std::vector<double>& f = o_.patch_area_fractions;
+    const double lo = o_.min_patch_triangles * mean_triangle_area_;
+    const double a0 = std::clamp(f[0] * r_.source_area, lo, o_.max_patch_triangles * mean_triangle_area_);
+    return std::max(lo, a0 * f[stage] / f[0]);
   }
 
   // Algorithm 4 line 7: seed pairs.
@@ -284,6 +288,9 @@ class GlobalMatcher {
       r_.valid_candidates += e.valid;
       r_.over_threshold += e.over_threshold;
       r_.sync_failed += e.sync_failed;
+      if (!e.reason.empty()) {
+        ++r_.invalid_reasons[e.reason];
+      }
     }
   }
 
@@ -294,16 +301,35 @@ class GlobalMatcher {
       po.patch.area = c.area;
       po.patch.radius = 0.0;
       po.icp_initial = c.initial;
+      // Ch. 7 "ICP modification": pull the source vertices already matched nearby (within
+      // 1.25 patch radii of the seed) towards their images, so that the new patch's motion
+      // agrees with its neighbours' and synchronization (§5.1) moves its boundary little.
+      IcpConstraint constraint;
+      if (o_.neighbour_weight > 0.0) {
+        const Vec3 seed = src_.point(c.source);
+        const double reach = 1.25 * std::sqrt(c.area / kPi);
+        for (uint32_t v : imaged_vertices_)
+          if ((src_.positions[v] - seed).squaredNorm() < reach * reach) {
+            constraint.source_points.push_back(src_.positions[v]);
+            constraint.target_points.push_back(tgt_.point(image_[v]));
+          }
+        constraint.weight = o_.neighbour_weight;
+        if (!constraint.source_points.empty()) po.icp_constraint = &constraint;
+      }
       po.trim_target = false;  // trimmed here after synchronization: the used triangles
-      po.build_map = true;
+      po.build_map = false;  // synchronize_pair builds the final map
       auto pair = match_patch_pair(src_, sctx_, c.source, tgt_, tctx_, c.target, po, src_excluded_,
                                    tgt_excluded_);
       if (!pair.ok()) return void(e.status = pair.status());
-      if (!pair->valid) return;
+      if (!pair->valid) return void(e.reason = pair->reason);
       e.valid = true;
       auto sync = synchronize_pair(*pair, {has_image_, image_}, po);
       if (!sync.ok()) return void(e.status = sync.status());
-      if (!sync->valid) return void(e.sync_failed = true);
+      if (!sync->valid) {
+        e.sync_failed = true;
+        e.reason = pair->reason;
+        return;
+      }
       e.error_rel = pair->error.e_tot_normalized / (r_.diagonal * r_.diagonal);
       if (!(e.error_rel < o_.max_error_rel)) return void(e.over_threshold = true);
       e.pair.emplace(std::move(pair).value());
@@ -346,7 +372,7 @@ class GlobalMatcher {
     const std::vector<std::optional<SurfacePoint>> images = boundary_images(pair);
     for (size_t k = 0; k < images.size(); ++k) {
       const uint32_t v = pair.source.vertex_ids[pair.source_param.boundary[k]];
-      if (images[k] && !has_image_[v]) has_image_[v] = 1, image_[v] = *images[k];
+      if (images[k] && !has_image_[v]) has_image_[v] = 1, image_[v] = *images[k], imaged_vertices_.push_back(v);
     }
     for (uint32_t t : pair.source.triangle_ids) src_excluded_[t] = 1, src_owner_[t] = int32_t(id);
     exclude_target_interior(pair, id);
@@ -418,6 +444,7 @@ class GlobalMatcher {
   std::vector<std::vector<uint32_t>> tgt_ring_;  // accepted patches whose open image border uses it
   std::vector<uint8_t> has_image_;
   std::vector<SurfacePoint> image_;
+  std::vector<uint32_t> imaged_vertices_;  // vertices with has_image_, in recording order
   std::vector<Accepted> accepted_;
   MatchResult r_;
 };

@@ -24,8 +24,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "base/status.h"
@@ -43,24 +45,41 @@ enum class Seeding : uint8_t {
                      // ICP started from the identity
 };
 
+// PairOptions with the defaults global matching uses (see MatchOptions::pair).
+inline PairOptions global_pair_defaults() {
+  PairOptions p;
+  p.icp.convergence = 1e-3;
+  p.icp_region_steps = 0;
+  p.max_expansions = 1;
+  return p;
+}
+
 struct MatchOptions {
   Seeding seeding = Seeding::kDescriptors;
   SeedOptions seeds;        // kDescriptors
-  PairOptions pair;         // patch pair pipeline; pair.patch.area/radius, pair.icp_initial,
-                            // pair.trim_target and pair.build_map are set per candidate
+  // Patch pair pipeline; pair.patch.area/radius, pair.icp_initial, pair.trim_target and
+  // pair.build_map are set per candidate. Defaults differ from PairOptions' own where measured
+  // (spec/MATCHING.md, "Global matching"): ICP convergence 1e-3 of the patch diagonal (the
+  // error threshold judges the result; 1e-7 left half the pairs "not converged", oscillating
+  // between inlier sets), and no enlarged ICP support regions (3x the cost, less area).
+  PairOptions pair = global_pair_defaults();
   // Acceptance (§5.1): a patch is kept when its relative error (error_rel below) is under this.
   double max_error_rel = 1e-6;
   int threads = 0;          // 0: hardware concurrency; results do not depend on it
   // Patch area per stage as fractions of the source area: stage 0 for the initial seeds
-  // (Algorithm 4 line 10), the following ones for the boundary expansion (line 11). Each is
-  // clamped to [min_patch_triangles, max_patch_triangles] x the mean source triangle area.
+  // (Algorithm 4 line 10), the following ones for the boundary expansion (line 11). Stage 0
+  // is clamped to [min_patch_triangles, max_patch_triangles] x the mean source triangle area;
+  // later stages keep their ratio to stage 0, floored at min_patch_triangles.
   std::vector<double> patch_area_fractions = {1.0 / 16, 1.0 / 32, 1.0 / 64};
   double min_patch_triangles = 60;
   double max_patch_triangles = 1500;
   // kIdentity: seeds at least seed_spacing x the stage-0 patch radius (sqrt(area / pi))
   // apart. Expansion seeds use the same factor with each stage's radius.
-  double seed_spacing = 1.5;
+  double seed_spacing = 2.0;
   int max_rounds = 8;       // acceptance rounds per stage (each re-matches deferred pairs)
+  // Ch. 7 soft constraint: weight of the point-to-point terms pulling already matched source
+  // vertices near a new seed to their images (IcpConstraint). 0: off.
+  double neighbour_weight = 1.0;
 };
 
 // One accepted patch. Triangle and vertex ids are those of the meshes given to match_meshes.
@@ -87,6 +106,7 @@ struct MatchResult {
   // rejected by the threshold, by synchronization and by the overlap check.
   uint64_t candidates = 0, valid_candidates = 0, over_threshold = 0, sync_failed = 0,
            overlapping = 0;
+  std::map<std::string, uint64_t> invalid_reasons;  // PatchPair::reason of invalid candidates
 };
 
 // Matches `source` to `target` (preprocessed surfaces: matcher/preprocess). Fails only for

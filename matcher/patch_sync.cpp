@@ -80,7 +80,13 @@ StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
     const uint32_t parent = pair.source.vertex_ids[v];
     if (parent < shared.has_image.size() && shared.has_image[parent]) is_shared[v] = 1, ++report.shared_vertices;
   }
-  if (report.shared_vertices == 0 && !sync.project_interior) return report;
+  if (report.shared_vertices == 0 && !sync.project_interior) {
+    if (pair.map) return report;
+    MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
+                                                       pair.target_param.uv, pair.target.mesh.triangles));
+    pair.map.emplace(std::move(map));
+    return report;
+  }
 
   std::unordered_map<uint32_t, uint32_t> local;  // parent target triangle -> local
   for (uint32_t t = 0; t < pair.target.triangle_ids.size(); ++t) local[pair.target.triangle_ids[t]] = t;
@@ -113,11 +119,30 @@ StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
       const SurfacePoint q = closest.query(pair.source_aligned.positions[v]);
       uv[v] = interpolate(pair.target_param.uv, pair.target.mesh.triangles[q.triangle], q.u, q.v);
     }
-    pair.aligned.uv = std::move(uv);
+    pair.aligned.uv = uv;
     pair.aligned.steps = 1;
     pair.aligned.max_anchor_error = 0.0;
     MC_ASSIGN_OR_RETURN(const bool ok, finish_pair(pair, options));
     if (ok) return report.projected = true, report;
+    if (report.shared_vertices > 0) {
+      // The shared anchors folded the projection next to them: spread their displacement over
+      // the patch with the Laplacian deformation, the projection (shared vertices at their own
+      // closest points) as the rest shape.
+      const ClosestOnPatch& c = closest;
+      std::vector<Vec2> rest = uv, targets(boundary.size());
+      for (uint32_t v = 0; v < n; ++v)
+        if (is_shared[v]) {
+          const SurfacePoint q = c.query(pair.source_aligned.positions[v]);
+          rest[v] = interpolate(pair.target_param.uv, pair.target.mesh.triangles[q.triangle], q.u, q.v);
+        }
+      for (size_t k = 0; k < boundary.size(); ++k) targets[k] = uv[boundary[k]];
+      auto relaxed = laplacian_align(rest, pair.source_aligned.triangles, boundary, targets, options.align);
+      if (relaxed.ok()) {  // a failed solve leaves the thesis's deformation below to try
+        pair.aligned = std::move(relaxed).value();
+        MC_ASSIGN_OR_RETURN(const bool ok2, finish_pair(pair, options));
+        if (ok2) return report.projected = true, report;
+      }
+    }
     if (report.shared_vertices == 0) {  // back to the pair as patch_pair validated it
       pair.aligned.uv = laplacian_uv;
       MC_ASSIGN_OR_RETURN(const bool back, finish_pair(pair, options));
@@ -128,10 +153,16 @@ StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
   std::vector<Vec2> targets(boundary.size());
   for (size_t k = 0; k < boundary.size(); ++k)
     targets[k] = is_shared[boundary[k]] ? anchor[boundary[k]] : laplacian_uv[boundary[k]];
-  MC_ASSIGN_OR_RETURN(pair.aligned, laplacian_align(pair.source_param.uv, pair.source_aligned.triangles,
-                                                    boundary, targets, options.align));
+  auto aligned = laplacian_align(pair.source_param.uv, pair.source_aligned.triangles, boundary, targets,
+                                 options.align);
+  if (!aligned.ok()) return invalid("sync_invalid_alignment");  // a singular solve: not a bug
+  pair.aligned = std::move(aligned).value();
   MC_ASSIGN_OR_RETURN(const bool ok, finish_pair(pair, options));
-  if (!ok) return invalid("sync_invalid_alignment");
+  if (!ok) {
+    invalid("sync_invalid_alignment");
+    pair.reason += ": " + std::string(pair_reject_name(pair.validation.reject));
+    return report;
+  }
   return report;
 }
 

@@ -63,7 +63,7 @@ struct SyncReport {
 
 // Synchronizes a valid pair (from match_patch_pair, with PairOptions `options`) with the
 // images in `shared`. With no shared vertex and project_interior off the pair is left as it
-// is. When the pair becomes
+// is (its map is built when match_patch_pair did not build one). When the pair becomes
 // invalid (an image outside P's target patch, a fold, the source leaving the target) it is
 // marked so (pair.valid = false, pair.reason = "sync_..."); errors are for bad arguments.
 StatusOr<SyncReport> synchronize_pair(PatchPair& pair, const SharedImages& shared,
