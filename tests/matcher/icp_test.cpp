@@ -102,6 +102,44 @@ TEST(Icp, IdentityStartRecoversSmallMotion) {
   EXPECT_LT(r->rms_point, 0.003);
 }
 
+// The symmetric objective (Rusinkiewicz 2019) converges to the same small motion, and
+// recovers a pure translation onto the identical surface exactly.
+TEST(Icp, SymmetricObjectiveRecoversSmallMotion) {
+  const RigidTransform truth = make_transform(4, {0.2, 1, 0.1}, {0.02, 0.01, -0.03});
+  const Surface src = test::lumpy_sphere(40, 80);
+  IcpOptions symmetric;
+  symmetric.objective = IcpObjective::kSymmetric;
+  auto sp = extract_patch(src, make_patch_context(src), {2500, 0.3, 0.3}, {.area = 1.0});
+  ASSERT_TRUE(sp.ok() && sp->valid());
+  auto r = icp_align(sp->mesh, moved(test::lumpy_sphere(33, 70), truth), RigidTransform{},
+                     symmetric);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->converged);
+  EXPECT_LT(rotation_angle_between(r->transform.rotation, truth.rotation) * 180 / M_PI, 0.5);
+  EXPECT_LT((r->transform.translation - truth.translation).norm(), 0.01);
+  const RigidTransform shift{Eigen::Matrix3d::Identity(), Vec3(0.01, -0.02, 0.015)};
+  auto same = icp_align(sp->mesh, moved(src, shift), RigidTransform{}, symmetric);
+  ASSERT_TRUE(same.ok());
+  EXPECT_TRUE(same->converged);
+  EXPECT_LT((same->transform.translation - shift.translation).norm(), 1e-6);
+  EXPECT_LT(rotation_angle_between(same->transform.rotation, Eigen::Matrix3d::Identity()), 1e-6);
+}
+
+// Gelfand et al. 2003: a plane cannot see in-plane motion (stability ~0); a lumpy patch can.
+TEST(Icp, StabilityIsZeroOnAPlaneAndPositiveOnALumpyPatch) {
+  Surface plane = test::grid(8);
+  auto flat = icp_align(plane, plane, RigidTransform{});
+  ASSERT_TRUE(flat.ok());
+  EXPECT_LT(flat->stability, 1e-9);
+  const Surface src = test::lumpy_sphere(40, 80);
+  auto sp = extract_patch(src, make_patch_context(src), {2500, 0.3, 0.3}, {.area = 1.0});
+  ASSERT_TRUE(sp.ok() && sp->valid());
+  auto lumpy = icp_align(sp->mesh, src, RigidTransform{});
+  ASSERT_TRUE(lumpy.ok());
+  EXPECT_GT(lumpy->stability, 1e-4);
+  EXPECT_LE(lumpy->stability, 1.0);
+}
+
 // A fine grid above a plane made of two large triangles: closest VERTEX pairs would leave a
 // metre-scale error; closest points on the triangles bring it to zero.
 TEST(Icp, PairsWithClosestPointOnTriangles) {
