@@ -6,7 +6,7 @@
 // Usage: bench_match FRAME... [--seeding identity|descriptors] [--threads N] [--threshold E]
 //                    [--max-patch-triangles T] [--icp-iterations N] [--icp-convergence C]
 //                    [--icp-region-steps N] [--fractions F,F,...] [--spacing S] [--rounds N]
-//                    [--neighbour-weight W] [--pairs N]
+//                    [--neighbour-weight W] [--radius-factor R] [--pairs N]
 //   FRAME...: two or more mesh files; each consecutive pair is matched. Default: the first two
 //   frames of ../shared/corpus/real/tvmc-collision.
 #include <chrono>
@@ -37,7 +37,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: bench_match FRAME... [--seeding identity|descriptors] [--threads N] "
                "[--threshold E] [--max-patch-triangles T] [--icp-iterations N] [--icp-convergence C] "
-               "[--icp-region-steps N] [--fractions F,F,...] [--spacing S] [--rounds N] [--neighbour-weight W] [--pairs N]\n");
+               "[--icp-region-steps N] [--fractions F,F,...] [--spacing S] [--rounds N] [--neighbour-weight W] [--radius-factor R] [--pairs N]\n");
   return 1;
 }
 
@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
       o.seed_spacing = std::atof(argv[++i]);
     } else if (a == "--neighbour-weight" && has_value) {
       o.neighbour_weight = std::atof(argv[++i]);
+    } else if (a == "--radius-factor" && has_value) {
+      o.radius_factor = std::atof(argv[++i]);
     } else if (a == "--rounds" && has_value) {
       o.max_rounds = std::atoi(argv[++i]);
     } else if (a == "--pairs" && has_value) {
@@ -119,6 +121,10 @@ int main(int argc, char** argv) {
     std::printf("       candidates: %llu valid, %llu over threshold, %llu failed sync, %llu overlapping\n",
                 (unsigned long long)r->valid_candidates, (unsigned long long)r->over_threshold,
                 (unsigned long long)r->sync_failed, (unsigned long long)r->overlapping);
+    const PairTimings& t = r->pair_timings;
+    std::printf("       cpu ms: extract %.0f, icp %.0f, parametrize %.0f, align %.0f, validate %.0f, "
+                "error %.0f, sync %.0f\n", t.extract, t.icp, t.parametrize, t.align, t.validate, t.error,
+                r->sync_ms);
     for (const auto& [why, count] : r->invalid_reasons) std::printf("       invalid: %s %llu\n", why.c_str(), (unsigned long long)count);
     a = std::move(b);
   }

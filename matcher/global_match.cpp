@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <ctime>
 #include <exception>
 #include <numeric>
 #include <thread>
@@ -135,7 +136,15 @@ struct Evaluated {
   double error_rel = 0.0;
   bool valid = false, over_threshold = false, sync_failed = false;
   std::string reason;  // why match_patch_pair found the pair invalid
+  PairTimings timings;
+  double sync_ms = 0.0;
 };
+
+double thread_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 // An accepted patch's bookkeeping beyond MatchedPatch.
 struct Accepted {
@@ -288,6 +297,11 @@ class GlobalMatcher {
       r_.valid_candidates += e.valid;
       r_.over_threshold += e.over_threshold;
       r_.sync_failed += e.sync_failed;
+      PairTimings& t = r_.pair_timings;
+      t.extract += e.timings.extract, t.icp += e.timings.icp, t.parametrize += e.timings.parametrize;
+      t.align += e.timings.align, t.validate += e.timings.validate, t.error += e.timings.error;
+      t.map += e.timings.map;
+      r_.sync_ms += e.sync_ms;
       if (!e.reason.empty()) {
         ++r_.invalid_reasons[e.reason];
       }
@@ -299,7 +313,9 @@ class GlobalMatcher {
     try {
       PairOptions po = o_.pair;
       po.patch.area = c.area;
-      po.patch.radius = 0.0;
+      // A geodesic radius bound as well: next to matched regions a patch grown by area alone
+      // creeps along their border, farther than its target (grown from one seed) reaches.
+      po.patch.radius = o_.radius_factor * std::sqrt(c.area / kPi);
       po.icp_initial = c.initial;
       // Ch. 7 "ICP modification": pull the source vertices already matched nearby (within
       // 1.25 patch radii of the seed) towards their images, so that the new patch's motion
@@ -321,9 +337,12 @@ class GlobalMatcher {
       auto pair = match_patch_pair(src_, sctx_, c.source, tgt_, tctx_, c.target, po, src_excluded_,
                                    tgt_excluded_);
       if (!pair.ok()) return void(e.status = pair.status());
+      e.timings = pair->timings;
       if (!pair->valid) return void(e.reason = pair->reason);
       e.valid = true;
+      const double t0 = thread_ms();
       auto sync = synchronize_pair(*pair, {has_image_, image_}, po);
+      e.sync_ms = thread_ms() - t0;
       if (!sync.ok()) return void(e.status = sync.status());
       if (!sync->valid) {
         e.sync_failed = true;
@@ -345,22 +364,33 @@ class GlobalMatcher {
     return used;
   }
 
-  // Images of different patches must not overlap: the centroids of the new source patch's
-  // boundary triangles (strictly inside its image) must not map into an accepted patch's image.
+  // Images of different patches must not overlap: the images of the new source patch's
+  // boundary triangle centroids (strictly inside its image) and of its boundary vertices not
+  // shared with accepted patches (not on their image boundaries) must not fall in an accepted
+  // patch's image. Accepted images can only be met on their open border triangles.
   bool overlaps_accepted(const PatchPair& pair) {
     std::vector<uint8_t> on_boundary(pair.source.mesh.vertex_count(), 0);
     for (uint32_t v : pair.source_param.boundary) on_boundary[v] = 1;
-    for (uint32_t t = 0; t < pair.source.mesh.triangle_count(); ++t) {
-      const Tri& tri = pair.source.mesh.triangles[t];
-      if (!on_boundary[tri[0]] && !on_boundary[tri[1]] && !on_boundary[tri[2]]) continue;
-      const std::optional<SurfacePoint> q = pair.map->to_target({t, 1.0 / 3, 1.0 / 3});
-      if (!q) continue;
+    auto claimed = [&](const SurfacePoint& local_source) {
+      const std::optional<SurfacePoint> q = pair.map->to_target(local_source);
+      if (!q) return false;
       const uint32_t parent = pair.target.triangle_ids[q->triangle];
       for (uint32_t owner : tgt_ring_[parent]) {
         const Accepted& a = accepted_[owner];
         const auto it = a.target_local.find(parent);
-        if (it == a.target_local.end()) continue;
-        if (r_.patches[owner].pair.map->to_source({it->second, q->u, q->v})) return true;
+        if (it != a.target_local.end() && r_.patches[owner].pair.map->to_source({it->second, q->u, q->v}))
+          return true;
+      }
+      return false;
+    };
+    for (uint32_t t = 0; t < pair.source.mesh.triangle_count(); ++t) {
+      const Tri& tri = pair.source.mesh.triangles[t];
+      if (!on_boundary[tri[0]] && !on_boundary[tri[1]] && !on_boundary[tri[2]]) continue;
+      if (claimed({t, 1.0 / 3, 1.0 / 3})) return true;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = tri[size_t(k)];
+        if (!on_boundary[v] || has_image_[pair.source.vertex_ids[v]]) continue;
+        if (claimed({t, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0})) return true;
       }
     }
     return false;

@@ -76,6 +76,8 @@ struct MatchOptions {
   // kIdentity: seeds at least seed_spacing x the stage-0 patch radius (sqrt(area / pi))
   // apart. Expansion seeds use the same factor with each stage's radius.
   double seed_spacing = 2.0;
+  // Source patches also stop at radius_factor x sqrt(area / pi) geodesically (0: area only).
+  double radius_factor = 1.5;
   int max_rounds = 8;       // acceptance rounds per stage (each re-matches deferred pairs)
   // Ch. 7 soft constraint: weight of the point-to-point terms pulling already matched source
   // vertices near a new seed to their images (IcpConstraint). 0: off.
@@ -107,6 +109,8 @@ struct MatchResult {
   uint64_t candidates = 0, valid_candidates = 0, over_threshold = 0, sync_failed = 0,
            overlapping = 0;
   std::map<std::string, uint64_t> invalid_reasons;  // PatchPair::reason of invalid candidates
+  PairTimings pair_timings;  // thread CPU ms of match_patch_pair's stages, over all candidates
+  double sync_ms = 0.0;      // thread CPU ms of synchronize_pair, over all candidates
 };
 
 // Matches `source` to `target` (preprocessed surfaces: matcher/preprocess). Fails only for
