@@ -21,6 +21,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int32_t kNone = -1;
+constexpr int kMaxPasses = 1000;  // expansion passes per stage (each adds patches or stops)
 
 Status check_surface(const Surface& s, const char* name) {
   if (s.triangle_count() == 0) return invalid_argument(std::string("match_meshes: ") + name + " has no triangles");
@@ -46,6 +47,9 @@ Status check_options(const MatchOptions& o) {
   if (!(o.seed_spacing > 0.0 && o.seed_spacing < 100.0))
     return invalid_argument("match_meshes: seed_spacing must be in (0, 100)");
   if (o.max_rounds < 1 || o.max_rounds > 1000) return invalid_argument("match_meshes: max_rounds must be in [1, 1000]");
+  if (o.idle_passes < 1 || o.idle_passes > 1000) return invalid_argument("match_meshes: idle_passes must be in [1, 1000]");
+  if (!(o.radius_factor >= 0.0) || !(o.neighbour_weight >= 0.0))
+    return invalid_argument("match_meshes: radius_factor and neighbour_weight must be >= 0");
   return Status::ok_status();
 }
 
@@ -171,15 +175,17 @@ class GlobalMatcher {
       return invalid_argument("match_meshes: a mesh has zero area or extent");
     MC_ASSIGN_OR_RETURN(std::vector<Candidate> initial, initial_candidates());
     MC_RETURN_IF_ERROR(run_rounds(std::move(initial), true));
-    for (size_t stage = 1; stage < o_.patch_area_fractions.size(); ++stage) {
+    // Line 11: expansion from the matched domain's border, at the initial size first, then at
+    // each smaller one, pass after pass while a pass adds patches.
+    for (size_t stage = 0; stage < o_.patch_area_fractions.size(); ++stage) {
       const double area = stage_area(stage);
       std::vector<uint8_t> tried(src_.triangle_count(), 0);
-      for (int pass = 0; pass < o_.max_rounds; ++pass) {
+      for (int pass = 0, idle = 0; pass < kMaxPasses && idle < o_.idle_passes; ++pass) {
         std::vector<Candidate> c = expansion_candidates(area, tried);
         if (c.empty()) break;
         const size_t before = r_.patches.size();
         MC_RETURN_IF_ERROR(run_rounds(std::move(c), false));
-        if (r_.patches.size() == before) break;
+        idle = r_.patches.size() == before ? idle + 1 : 0;
       }
     }
     finish();

@@ -78,6 +78,9 @@ struct MatchOptions {
   double seed_spacing = 2.0;
   // Source patches also stop at radius_factor x sqrt(area / pi) geodesically (0: area only).
   double radius_factor = 1.5;
+  // Expansion (line 11) moves to the next, smaller size after this many passes in a row add
+  // no patch (each pass seeds frontier triangles not tried before at this size).
+  int idle_passes = 2;
   int max_rounds = 8;       // acceptance rounds per stage (each re-matches deferred pairs)
   // Ch. 7 soft constraint: weight of the point-to-point terms pulling already matched source
   // vertices near a new seed to their images (IcpConstraint). 0: off.
