@@ -14,7 +14,6 @@
 #include <memory>
 #include <new>
 #include <string>
-#include <unordered_map>
 
 #include "matcher/manifold.h"
 #include "matcher/point_kd_tree.h"
@@ -88,18 +87,20 @@ class Target {
     if (feature < 6) return (boundary_edges_[t] >> (feature - 3)) & 1u;
     return false;
   }
+  // An edge (a, b) of t is on the boundary when no other triangle around a has b.
   void mark_boundary_edges() {
-    std::unordered_map<uint64_t, int> count;
-    auto key = [](uint32_t a, uint32_t b) {
-      return uint64_t(std::min(a, b)) << 32 | std::max(a, b);
-    };
-    for (const Tri& t : s_.triangles)
-      for (int e = 0; e < 3; ++e) ++count[key(t[e], t[(e + 1) % 3])];
     boundary_edges_.assign(s_.triangle_count(), 0);
     for (uint32_t t = 0; t < s_.triangle_count(); ++t)
-      for (int e = 0; e < 3; ++e)
-        if (count[key(s_.triangles[t][e], s_.triangles[t][(e + 1) % 3])] == 1)
-          boundary_edges_[t] |= uint8_t(1u << e);
+      for (int e = 0; e < 3; ++e) {
+        const uint32_t a = s_.triangles[t][e], b = s_.triangles[t][(e + 1) % 3];
+        if (!boundary_vertex_[a] || !boundary_vertex_[b]) continue;
+        bool shared = false;
+        for (uint32_t u : vt_.of(a)) {
+          const Tri& tu = s_.triangles[u];
+          shared |= u != t && (tu[0] == b || tu[1] == b || tu[2] == b);
+        }
+        if (!shared) boundary_edges_[t] |= uint8_t(1u << e);
+      }
   }
 
   const Surface& s_;
@@ -156,6 +157,12 @@ double diagonal(const std::vector<Vec3>& p) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
+Eigen::Matrix3d skew(const Vec3& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
@@ -164,8 +171,9 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 // point-to-plane omega is the small rotation; for the symmetric objective it is the half
 // rotation a of Rusinkiewicz 2019 (eq. 8: residual (p - q).n + ((p + q) x n).a + n.t).
 void accumulate(const std::vector<Pair>& pairs, const IcpConstraint* c,
-                const RigidTransform& current, IcpObjective objective, const Vec3& centre,
+                const RigidTransform& current, const IcpOptions& opt, const Vec3& centre,
                 Mat6& A, Vec6& b) {
+  const IcpObjective objective = opt.objective;
   A.setZero();
   b.setZero();
   const bool symmetric = objective != IcpObjective::kPointToPlane;
@@ -177,9 +185,30 @@ void accumulate(const std::vector<Pair>& pairs, const IcpConstraint* c,
     A += j * j.transpose();
     b += j * r;
   }
-  if (c == nullptr || c->weight <= 0.0) return;
   // The symmetric unknown a rotates by twice its angle: d(R p)/da = 2 (a x p).
   const double lever = symmetric ? 2.0 : 1.0;
+  if (opt.point_weight > 0.0) {
+    // Sum over the pairs of w |p + omega x p + t - q|^2: closed-form normal equations.
+    Eigen::Matrix3d pp = Eigen::Matrix3d::Zero();
+    Vec3 sp = Vec3::Zero(), se = Vec3::Zero(), pe = Vec3::Zero();
+    for (const Pair& x : pairs) {
+      const Vec3 p = x.p - centre, e = x.p - x.q;
+      const Eigen::Matrix3d px = lever * skew(p);  // omega x p = -[p]x omega
+      pp += px.transpose() * px;
+      sp += lever * p;
+      se += e;
+      pe += px.transpose() * e;
+    }
+    const double w = opt.point_weight;
+    // Rows: J = [-px, I]; A += w J^T J, b += w J^T e.
+    A.topLeftCorner<3, 3>() += w * pp;
+    A.topRightCorner<3, 3>() += -w * skew(sp).transpose();
+    A.bottomLeftCorner<3, 3>() += -w * skew(sp);
+    A.bottomRightCorner<3, 3>() += w * double(pairs.size()) * Eigen::Matrix3d::Identity();
+    b.head<3>() += -w * pe;
+    b.tail<3>() += w * se;
+  }
+  if (c == nullptr || c->weight <= 0.0) return;
   for (size_t i = 0; i < c->source_points.size(); ++i) {
     const Vec3 p = current.apply(c->source_points[i]) - centre;
     const Vec3 e = p - (c->target_points[i] - centre);
@@ -237,6 +266,7 @@ struct Source {
   std::vector<Vec3> normals;
   double floor = 0.0;      // outlier distance floor
   double tolerance = 0.0;  // convergence motion
+  double cycle = 0.0;      // cycle spread (IcpOptions::cycle_tolerance)
 };
 
 Source make_source(const Surface& s, const IcpOptions& opt, size_t stride) {
@@ -249,6 +279,7 @@ Source make_source(const Surface& s, const IcpOptions& opt, size_t stride) {
   const double diag = diagonal(s.positions);
   src.floor = opt.min_outlier_distance > 0 ? opt.min_outlier_distance : 1e-4 * diag;
   src.tolerance = opt.convergence * std::max(diag, 1e-300);
+  src.cycle = opt.cycle_tolerance * diag;
   return src;
 }
 
@@ -292,14 +323,46 @@ double stability(const std::vector<Pair>& pairs) {
   return top > 0 ? std::max(0.0, eig.eigenvalues()[0]) / top : 0.0;
 }
 
+// The last iterates of an ICP run with their scores, to detect a cycle (see IcpOptions).
+class CycleWindow {
+ public:
+  CycleWindow(const Source& src, int size) : src_(src), size_(size_t(std::max(size, 2))) {}
+  // Adds an iterate; true when the window is full and within the cycle spread of its best,
+  // which `best` then receives.
+  bool add(const RigidTransform& x, double score, RigidTransform& best) {
+    if (!(src_.cycle > 0.0)) return false;
+    window_.push_back({x, score});
+    if (window_.size() > size_) window_.erase(window_.begin());
+    if (window_.size() < size_) return false;
+    const auto& top = *std::min_element(window_.begin(), window_.end(), [](auto& a, auto& b) {
+      return a.second < b.second;
+    });
+    for (const auto& [y, score_y] : window_)
+      for (const Vec3& p : src_.points)
+        if ((y.apply(p) - top.first.apply(p)).norm() > src_.cycle) return false;
+    best = top.first;
+    return true;
+  }
+
+ private:
+  const Source& src_;
+  size_t size_;
+  std::vector<std::pair<RigidTransform, double>> window_;
+};
+
 IcpResult run_icp(const Source& src, const Target& target, const RigidTransform& initial,
                   const IcpOptions& opt, const IcpConstraint* c) {
   IcpResult r;
   r.transform = initial;
   std::vector<Vec3> moved(src.points.size());
+  CycleWindow cycle(src, opt.cycle_window);
   for (r.iterations = 0; r.iterations < opt.max_iterations; ++r.iterations) {
     const std::vector<Pair> pairs = pair_and_measure(src, target, opt, moved, r);
     if (pairs.empty()) break;
+    if (cycle.add(r.transform, r.rms_point / r.inlier_fraction, r.transform)) {
+      r.converged = true;
+      break;
+    }
     // The symmetric step rotates both halves about the pairs' centroid (Rusinkiewicz 2019);
     // point-to-plane keeps the thesis's linearisation about the origin.
     Vec3 centre = Vec3::Zero();
@@ -309,7 +372,7 @@ IcpResult run_icp(const Source& src, const Target& target, const RigidTransform&
     }
     Mat6 A;
     Vec6 b;
-    accumulate(pairs, c, r.transform, opt.objective, centre, A, b);
+    accumulate(pairs, c, r.transform, opt, centre, A, b);
     const RigidTransform step = solve_step(A, b, opt.objective, centre);
     double motion = 0;
     for (const Vec3& p : moved) motion = std::max(motion, (step.apply(p) - p).norm());

@@ -72,6 +72,13 @@ struct IcpOptions {
   // Converged when an iteration moves every source point by less than
   // `convergence` x the source patch's bounding-box diagonal.
   double convergence = 1e-7;
+  // Also converged when the pairing cycles: over the last `cycle_window` iterations every
+  // source point stayed within `cycle_tolerance` x the diagonal of where the best of those
+  // iterates (lowest point RMS / inlier fraction) puts it; that iterate is the result. Non-
+  // rigid motion makes point-to-plane ICP hop between nearly equal pairings forever.
+  // 0: off.
+  double cycle_tolerance = 1e-3;
+  int cycle_window = 6;
   double outlier_factor = 3.0;        // reject pairs beyond factor x median distance ...
   double min_outlier_distance = 0.0;  // ... but never below this distance (0: 1e-4 x the
                                       // source patch's bounding-box diagonal)
@@ -80,6 +87,10 @@ struct IcpOptions {
   int nearest_vertices = 4;           // target vertices whose triangles are searched
   double min_inlier_fraction = 0.2;   // fewer inliers: the result is not converged
   IcpObjective objective = IcpObjective::kPointToPlane;
+  // Weight of a point-to-point term |R s + t - q|^2 added to each pair's plane residual
+  // (eq. 4.1 beside 4.2; 0: pure eq. 4.2). Tangential sliding then costs a little, which damps
+  // the limit cycles point-to-plane falls into when the motion is not rigid.
+  double point_weight = 0.0;
   // icp_align only: pair at most about this many source vertices (every k-th vertex;
   // Rusinkiewicz & Levoy 2001 uniform sampling); 0: all of them.
   size_t max_source_points = 0;

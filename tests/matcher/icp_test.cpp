@@ -274,6 +274,38 @@ TEST(IcpCorpus, HorseGallopAgreesWithKnownCorrespondences) {
   EXPECT_GE(good_full, (9 * pairs + 9) / 10) << "of " << pairs;
 }
 
+// Non-rigid motion makes point-to-plane ICP hop between nearly equal pairings; the cycle rule
+// (IcpOptions::cycle_tolerance) ends those runs as converged. Measured on these 40 patches:
+// without it (cycle_tolerance 0) about half do not converge within 60 iterations.
+TEST(IcpCorpus, HorseGallopPatchesConverge) {
+  Surface a, b;
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/";
+  if (!test::read_obj(dir + "0001.obj", a) || !test::read_obj(dir + "0002.obj", b))
+    GTEST_SKIP() << "no horse-gallop in ../shared";
+  const PatchContext ca = make_patch_context(a), cb = make_patch_context(b);
+  const PatchOptions opt{.area = 500 * a.area() / double(a.triangle_count())};
+  IcpOptions strict;
+  strict.cycle_tolerance = 0;
+  int pairs = 0, converged = 0, converged_strict = 0;
+  for (uint32_t i = 0; i < 40; ++i) {
+    const SurfacePoint seed{(i * 7919u) % uint32_t(a.triangle_count()), 1.0 / 3, 1.0 / 3};
+    auto sp = extract_patch(a, ca, seed, opt);
+    auto tp = extract_patch(b, cb, seed, target_options(opt));
+    ASSERT_TRUE(sp.ok() && tp.ok());
+    if (!sp->valid() || !tp->valid()) continue;
+    ++pairs;
+    auto r = icp_from_seeds(*sp, *tp);
+    auto s = icp_from_seeds(*sp, *tp, strict);
+    ASSERT_TRUE(r.ok() && s.ok());
+    converged += r->converged;
+    converged_strict += s->converged;
+  }
+  std::printf("horse-gallop 0001-0002: %d of %d ICP runs converged (%d without the cycle rule)\n",
+              converged, pairs, converged_strict);
+  EXPECT_GE(pairs, 36);
+  EXPECT_GE(converged, (9 * pairs + 9) / 10) << "of " << pairs;
+}
+
 TEST(Icp, BadInputsAreErrors) {
   const Surface t = test::tetrahedron();
   EXPECT_FALSE(icp_align(Surface{}, t, RigidTransform{}).ok());
