@@ -79,7 +79,7 @@ void bench_pairs(const Surface& a, const Surface& b, const Seeds& seeds,
                  const PairOptions& o, const char* label) {
   const PatchContext ca = make_patch_context(a), cb = make_patch_context(b);
   std::vector<double> total, ex, icp, par, al, val, err, map, tris_s, tris_t, erel;
-  int valid = 0, fallback = 0;
+  int valid = 0, fallback = 0, regions = 0;
   std::map<std::string, int> reasons;
   for (const auto& [source_seed, target_seed] : seeds) {
     const double t0 = now_ms();
@@ -95,6 +95,7 @@ void bench_pairs(const Surface& a, const Surface& b, const Seeds& seeds,
     }
     ++valid;
     if (pair->aligned.steps == 0) ++fallback;
+    if (pair->icp_region_steps > 0) ++regions;
     const PairTimings& tm = pair->timings;
     total.push_back(t1 - t0), ex.push_back(tm.extract), icp.push_back(tm.icp);
     par.push_back(tm.parametrize), al.push_back(tm.align), val.push_back(tm.validate);
@@ -103,10 +104,10 @@ void bench_pairs(const Surface& a, const Surface& b, const Seeds& seeds,
     tris_t.push_back(double(pair->target.mesh.triangle_count()));
     erel.push_back(pair->error.e_tot_relative);
   }
-  std::printf("%-24s valid %2d/%zu  fallback-align %2d  median: total %6.2f ms | extract %5.2f "
+  std::printf("%-24s valid %2d/%zu  fallback-align %2d  icp-regions %2d  median: total %6.2f ms | extract %5.2f "
               "icp %5.2f param %5.2f align %5.2f validate %5.2f error %5.2f map %5.2f | "
               "tris %4.0f/%4.0f  E_rel %.2e\n",
-              label, valid, seeds.size(), fallback, median(total), median(ex), median(icp),
+              label, valid, seeds.size(), fallback, regions, median(total), median(ex), median(icp),
               median(par), median(al), median(val), median(err), median(map), median(tris_s),
               median(tris_t), median(erel));
   for (const auto& [reason, count] : reasons) std::printf("    invalid %2d: %s\n", count, reason.c_str());

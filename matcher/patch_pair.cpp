@@ -129,10 +129,27 @@ struct PairInputs {
 
 // Step 2, when the fit is unstable (Gelfand et al. 2003, see PairOptions::min_icp_stability):
 // the motion from larger regions around the seeds, each step starting from the last motion.
-// An unconverged fit is also retried on the larger regions.
-Status stabilise_icp(const PairInputs& in, const PairOptions& options, PatchPair& pair) {
+// An unconverged fit is also retried on the larger regions. The regions do not depend on the
+// target patch, so what the first target attempt found is reused by the later ones (`cache`).
+struct RegionCache {
+  bool tried = false;
+  IcpResult icp;
+  int steps = 0;
+};
+
+Status stabilise_icp(const PairInputs& in, const PairOptions& options, RegionCache& cache,
+                     PatchPair& pair) {
   pair.icp_region_steps = 0;
+  if (pair.icp.converged && pair.icp.stability >= options.min_icp_stability) return Status::ok_status();
+  if (cache.tried) {
+    if (cache.steps > 0) pair.icp = cache.icp, pair.icp_region_steps = cache.steps;
+    return Status::ok_status();
+  }
+  cache.tried = true;
+  // ICP needs neither region to be a disk: grow them without trimming or shrinking.
   PatchOptions region = options.patch;
+  region.trim = false;
+  region.shrink_to_disk = false;
   // As many source points as the patch has, and a bounded number of iterations: the larger
   // regions start next to the answer.
   IcpOptions icp = options.icp;
@@ -149,18 +166,20 @@ Status stabilise_icp(const PairInputs& in, const PairOptions& options, PatchPair
     MC_ASSIGN_OR_RETURN(const Patch target,
                         extract_patch(in.target_mesh, in.target_ctx, in.target_seed,
                                       target_options(region), in.target_excluded));
-    if (!source.valid() || !target.valid()) break;
+    if (source.mesh.vertex_count() == 0 || target.mesh.triangle_count() == 0) break;
     MC_ASSIGN_OR_RETURN(const IcpResult r, icp_align(source.mesh, target.mesh, pair.icp.transform,
                                                      icp, options.icp_constraint));
     if (!r.converged || (pair.icp.converged && r.stability <= pair.icp.stability)) break;
     pair.icp = r;
     ++pair.icp_region_steps;
   }
+  cache.icp = pair.icp, cache.steps = pair.icp_region_steps;
   return Status::ok_status();
 }
 
 // Steps 2-5 for one target patch. Returns false (with pair.reason) when the pair is invalid.
-StatusOr<bool> try_target(const PairInputs& in, const PairOptions& options, PatchPair& pair) {
+StatusOr<bool> try_target(const PairInputs& in, const PairOptions& options, RegionCache& cache,
+                          PatchPair& pair) {
   const Surface& target_mesh = in.target_mesh;
   Lap lap;
   if (options.icp_initial) {
@@ -170,7 +189,7 @@ StatusOr<bool> try_target(const PairInputs& in, const PairOptions& options, Patc
     MC_ASSIGN_OR_RETURN(pair.icp, icp_from_seeds(pair.source, pair.target, options.icp,
                                                  options.icp_constraint));
   }
-  MC_RETURN_IF_ERROR(stabilise_icp(in, options, pair));
+  MC_RETURN_IF_ERROR(stabilise_icp(in, options, cache, pair));
   lap.to(pair.timings.icp);
   if (!pair.icp.converged) return pair.reason = "icp_not_converged", false;
   pair.source_aligned = transformed(pair.source.mesh, pair.icp.transform);
@@ -215,6 +234,7 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
   }
   pair.source_param = std::move(source_param).value();
   PatchOptions target_opts = target_options(options.patch);
+  RegionCache cache;
   for (int attempt = 0; attempt <= std::max(0, options.max_expansions); ++attempt) {
     pair.attempts = attempt + 1;
     MC_ASSIGN_OR_RETURN(pair.target, extract_patch(target_mesh, target_ctx, target_seed,
@@ -228,7 +248,7 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
     }
     const PairInputs in{source_mesh, source_ctx, source_seed, target_mesh,
                         target_ctx,  target_seed, source_excluded, target_excluded};
-    MC_ASSIGN_OR_RETURN(const bool ok, try_target(in, options, pair));
+    MC_ASSIGN_OR_RETURN(const bool ok, try_target(in, options, cache, pair));
     lap = Lap();
     if (!ok) continue;
     pair.reason.clear();
