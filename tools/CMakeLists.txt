@@ -19,7 +19,8 @@ target_link_libraries(mcinfo PRIVATE mc_codec mc_tool_common mc_warnings
 
 # mcmatch: the matcher's stages as subcommands (mcmatch.cpp dispatches; one file each).
 if(MC_BUILD_MATCHER)
-  add_executable(mcmatch mcmatch.cpp mcmatch_common.cpp mcmatch_seeds.cpp mcmatch_pair.cpp)
+  add_executable(mcmatch mcmatch.cpp mcmatch_common.cpp mcmatch_seeds.cpp mcmatch_pair.cpp
+    mcmatch_match.cpp mcmatch_sequence.cpp)
   target_link_libraries(mcmatch PRIVATE mc_codec mc_format mc_matcher mc_tool_common mc_warnings
     CLI11::CLI11 nlohmann_json::nlohmann_json)
 endif()
