@@ -85,15 +85,37 @@ double uv_extent(std::span<const Vec2> uv) {
 }
 
 // Step 4: anchors on the target parametrization, then the Laplacian deformation.
-StatusOr<AlignResult> align_source(const PatchPair& pair, const AlignOptions& options) {
+// When every solve with all boundary vertices anchored folds (closest points of neighbouring
+// boundary vertices that cross over, or a non-convex anchor polygon), every 2nd, 4th, ...
+// boundary vertex is anchored instead (at least `min_anchors`): the free boundary vertices
+// then follow the Laplacian. The least-folded result is kept; validation judges it.
+StatusOr<AlignResult> align_source(const PatchPair& pair, const PairOptions& options,
+                                   int& anchor_stride) {
   const ClosestPoint closest(pair.target.mesh);
+  const std::vector<uint32_t>& boundary = pair.source_param.boundary;
   std::vector<Vec2> targets;
-  targets.reserve(pair.source_param.boundary.size());
-  for (uint32_t v : pair.source_param.boundary)
+  targets.reserve(boundary.size());
+  for (uint32_t v : boundary)
     targets.push_back(uv_of(pair.target.mesh, pair.target_param.uv,
                             closest.query(pair.source_aligned.positions[v])));
-  return laplacian_align(pair.source_param.uv, pair.source_aligned.triangles,
-                         pair.source_param.boundary, targets, options);
+  MC_ASSIGN_OR_RETURN(AlignResult best,
+                      laplacian_align(pair.source_param.uv, pair.source_aligned.triangles,
+                                      boundary, targets, options.align));
+  anchor_stride = 1;
+  const size_t min_anchors = size_t(std::max(options.min_anchors, 2));
+  for (size_t stride = 2; best.flipped > 0 && stride <= size_t(options.max_anchor_stride) &&
+                          boundary.size() / stride >= min_anchors;
+       stride *= 2) {
+    std::vector<uint32_t> some;
+    std::vector<Vec2> some_targets;
+    for (size_t k = 0; k < boundary.size(); k += stride)
+      some.push_back(boundary[k]), some_targets.push_back(targets[k]);
+    MC_ASSIGN_OR_RETURN(AlignResult r,
+                        laplacian_align(pair.source_param.uv, pair.source_aligned.triangles, some,
+                                        some_targets, options.align));
+    if (r.flipped < best.flipped) best = std::move(r), anchor_stride = int(stride);
+  }
+  return best;
 }
 
 // Step 5, check 4: keep only the necessary target triangles when they still form a disk.
@@ -198,7 +220,7 @@ StatusOr<bool> try_target(const PairInputs& in, const PairOptions& options, Regi
   if (!target_param.ok())  // a failed flattening makes the pair invalid, not the call
     return pair.reason = "target_parametrization: " + target_param.status().message(), false;
   pair.target_param = std::move(target_param).value();
-  MC_ASSIGN_OR_RETURN(pair.aligned, align_source(pair, options.align));
+  MC_ASSIGN_OR_RETURN(pair.aligned, align_source(pair, options, pair.anchor_stride));
   lap.to(pair.timings.align);
   const double tol = options.contact_tolerance * uv_extent(pair.target_param.uv);
   pair.validation = validate_pair({&pair.source_aligned, pair.aligned.uv, pair.source_param.boundary},

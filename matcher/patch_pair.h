@@ -55,6 +55,11 @@ struct PairOptions {
   double min_icp_stability = 0.005;
   double icp_region_growth = 2.0;
   int icp_region_steps = 2;
+  // Step 4: when the alignment with every source boundary vertex anchored folds, anchor every
+  // 2nd, 4th, ... boundary vertex, up to this stride, keeping at least `min_anchors` anchors
+  // (1: always all of them).
+  int max_anchor_stride = 8;
+  int min_anchors = 8;
 };
 
 // Thread CPU time of each stage of one match_patch_pair call, summed over target attempts (ms).
@@ -75,7 +80,8 @@ struct PatchPair {
   std::optional<PatchMap> map;
   PairTimings timings;
   int attempts = 0;              // target extractions tried
-  int icp_region_steps = 2;      // larger ICP regions whose motion was kept (see PairOptions)
+  int icp_region_steps = 0;      // larger ICP regions whose motion was kept (see PairOptions)
+  int anchor_stride = 1;         // every k-th source boundary vertex was anchored (step 4)
   uint32_t trimmed_target_triangles = 0;
   bool valid = false;
   std::string reason;            // why not valid ("" when valid)
