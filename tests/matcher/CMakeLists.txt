@@ -19,4 +19,5 @@ mc_add_test(NAME pair_validate_test SOURCES pair_validate_test.cpp LIBS mc_match
 mc_add_test(NAME patch_pair_test SOURCES patch_pair_test.cpp LIBS mc_matcher)
 # matcher-III: begin
 mc_add_test(NAME global_match_test SOURCES global_match_test.cpp LIBS mc_matcher)
+mc_add_test(NAME patch_sync_test SOURCES patch_sync_test.cpp LIBS mc_matcher)
 # matcher-III: end
