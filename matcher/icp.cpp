@@ -24,10 +24,11 @@ namespace {
 // The target side: k-d tree, incidence, unit normals and open-boundary features.
 class Target {
  public:
-  explicit Target(const Surface& s)
+  // `smooth`: also the vertex normals (the symmetric objective's smooth_normal()).
+  Target(const Surface& s, bool smooth)
       : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
     vt_ = vertex_triangles(s);
-    vertex_normals_ = vertex_normals(s);
+    if (smooth) vertex_normals_ = vertex_normals(s);
     normals_.resize(s.triangle_count());
     for (uint32_t t = 0; t < s.triangle_count(); ++t) {
       const Vec3 c = s.triangle_cross(t);
@@ -411,7 +412,7 @@ StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
                                 const IcpConstraint* c) {
   MC_RETURN_IF_ERROR(check_inputs(source, target, c));
   return at_boundary([&] {
-    const Target t(target);
+    const Target t(target, opt.objective != IcpObjective::kPointToPlane);
     const size_t n = source.vertex_count(), cap = opt.max_source_points;
     const size_t stride = cap > 0 && n > cap ? (n + cap - 1) / cap : 1;
     return run_icp(make_source(source, opt, stride), t, initial, opt, c);
@@ -512,7 +513,7 @@ StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
   IcpOptions coarse = options;
   coarse.max_iterations = std::min(options.max_iterations, 8);
   return at_boundary([&] {
-    const Target t(target.mesh);
+    const Target t(target.mesh, options.objective != IcpObjective::kPointToPlane);
     const size_t stride = std::max<size_t>(1, source.mesh.vertex_count() / 100);
     const Source sampled = make_source(source.mesh, coarse, stride);
     double best_score = INFINITY;

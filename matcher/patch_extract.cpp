@@ -330,15 +330,18 @@ class Candidate {
     uint32_t holes = 0;
     if (opt_.trim) holes = fill_holes(parent_, ctx_, excluded_, opt_.max_hole_triangles, tris);
     Patch p = build_local(parent_, tris);
+    bool validated = false;  // p.reject is up to date
     for (int round = 0; opt_.trim && round < 8; ++round) {
+      validated = true;
       if (validate_patch(p) == PatchReject::kNone) break;
       const uint32_t seed_local = local_index(p, seed_);
       if (seed_local == kNone) break;
       const std::vector<uint32_t> kept = trim_round(p, seed_local);
       if (kept.empty() || kept.size() == p.triangle_ids.size()) break;  // no progress
       p = build_local(parent_, kept);
+      validated = false;
     }
-    validate_patch(p);
+    if (!validated) validate_patch(p);
     p.holes_filled = holes;
     p.triangles_trimmed = uint32_t(tris.size() - p.triangle_ids.size());
     return p;
