@@ -58,7 +58,7 @@ TEST(RigidCorpusSeeds, ConsecutiveFramesFollowTheTrueMotion) {
 // "Matcher II"). Patches of 1/12 of the area of a lumpy sphere are nearly spherical: ICP on the
 // patch alone turns about the sphere's centre by 1-5 degrees (18 of 23 within), whatever the
 // objective, because re-tessellation noise outweighs the weak bumps. The pair matcher then
-// re-estimates the motion on larger regions (PairOptions::min_icp_stability); measured 25 of
+// re-estimates the motion on larger regions (PairOptions::min_icp_stability); measured 27 of
 // 27. See spec/MATCHING.md, "Patch extraction and ICP".
 TEST(RigidCorpusPatchPairs, IcpOfValidPairsMatchesTheTrueMotion) {
   corpus::GeneratorOptions o;
