@@ -424,8 +424,11 @@ StatusOr<Patch> extract_patch(const Surface& parent, const PatchContext& context
   if (!p.valid() && options.trim && options.shrink_to_disk) {
     // The largest disk among the growth's prefixes, by bisection: a patch that wrapped around
     // a thin part (an annulus) or met a large hole shrinks back to before it did.
+    // Once a disk is found, the search stops when the bracket is narrower than
+    // shrink_tolerance of the growth: each probe re-runs filling, trimming and validation.
+    const size_t slack = size_t(std::max(0.0, options.shrink_tolerance) * double(g.triangles.size()));
     size_t lo = 1, hi = g.triangles.size() - 1;
-    while (lo <= hi && hi < g.triangles.size()) {
+    while (lo <= hi && hi < g.triangles.size() && !(p.valid() && hi - lo < slack)) {
       const size_t mid = lo + (hi - lo) / 2;
       Patch c = whole.make(std::span(g.triangles).first(mid));
       if (c.valid()) {

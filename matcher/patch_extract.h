@@ -45,6 +45,9 @@ struct PatchOptions {
                                        // large hole), keep the largest disk-shaped prefix of
                                        // the growth instead (bisection)
   uint32_t max_hole_triangles = 64;   // holes enclosing at most this many triangles are filled
+  double shrink_tolerance = 0.0;  // shrink_to_disk may stop this fraction of the growth
+                                  // short of the largest disk prefix (fewer probes; 0:
+                                  // the largest, see spec/MATCHING.md)
 };
 
 // The options for the target patch of a pair: larger by target_area_scale.
