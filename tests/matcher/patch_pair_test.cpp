@@ -133,6 +133,45 @@ TEST(PatchPair, RigidCopyOfCorpusFrame) {
   EXPECT_GE(st.good * 10, st.valid * 9);
 }
 
+// Real motion (horse-gallop 0001 -> 0002, the same triangle as seed on both frames): when the
+// alignment with every boundary vertex anchored folds, anchoring every 2nd/4th/8th vertex
+// rescues pairs (measured 23 valid of 40 against 19 with all anchors), and every pair that
+// used fewer anchors passed the full validation (injective, inside the target).
+TEST(PatchPair, FewerAnchorsRescueFoldingAlignments) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/horse-gallop/";
+  std::vector<std::array<float, 3>> pa, pb;
+  std::vector<Tri> ta, tb;
+  if (!read_plain_obj(dir + "0001.obj", pa, ta) || !read_plain_obj(dir + "0002.obj", pb, tb))
+    GTEST_SKIP() << "no horse-gallop in ../shared";
+  auto a = preprocess(pa, ta);
+  auto b = preprocess(pb, tb);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const Surface& sa = a->surface;
+  const Surface& sb = b->surface;
+  const PatchContext ca = make_patch_context(sa), cb = make_patch_context(sb);
+  PairOptions all = options_for(sa, 500), fewer = all;
+  all.max_anchor_stride = 1;
+  int valid_all = 0, valid_fewer = 0, strided = 0;
+  for (uint32_t k = 0; k < 40; ++k) {
+    const SurfacePoint seed{uint32_t((uint64_t(k) * 7919u) % sa.triangle_count()), 1.0 / 3, 1.0 / 3};
+    auto x = match_patch_pair(sa, ca, seed, sb, cb, seed, all);
+    auto y = match_patch_pair(sa, ca, seed, sb, cb, seed, fewer);
+    ASSERT_TRUE(x.ok() && y.ok());
+    EXPECT_EQ(x->anchor_stride, 1);
+    valid_all += x->valid;
+    valid_fewer += y->valid;
+    if (y->valid && y->anchor_stride > 1) {
+      ++strided;
+      EXPECT_TRUE(y->validation.valid());
+      EXPECT_EQ(y->aligned.flipped, 0u);
+    }
+  }
+  std::printf("horse 0001-0002: %d valid with all anchors, %d with fewer (%d strided)\n",
+              valid_all, valid_fewer, strided);
+  EXPECT_GE(valid_fewer, valid_all + 2);
+  EXPECT_GE(strided, 2);
+}
+
 TEST(PatchPair, GenusOneRegionIsRejectedWithReason) {
   const Surface torus = test::punctured_torus(16, 12);
   const PatchContext ctx = make_patch_context(torus);
