@@ -51,7 +51,7 @@ struct Encoder::Candidate {
   std::vector<uint8_t> payload;
   DecodedFrame decoded;
   uint32_t patches = 0, reused_triangles = 0;
-  uint64_t remainder_bytes = 0;
+  uint64_t remainder_bytes = 0, predicted_bytes = 0;
   std::string keyframe_reason;
   double encode_seconds = 0, decode_seconds = 0;
 };
@@ -121,6 +121,8 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   if (!plan) return write(frame, key, draco_bytes, stats);
   MC_ASSIGN_OR_RETURN(pred.payload, serialize_predicted_frame(*plan, last_.mesh));
   pred.encode_seconds = seconds_since(start) + key.encode_seconds;
+  key.predicted_bytes = pred.payload.size();
+  key.remainder_bytes = plan->remainder.size();
   if (pred.payload.size() >= key.payload.size()) {
     key.keyframe_reason = "smaller";
     return write(frame, key, draco_bytes, stats);
@@ -134,6 +136,7 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   pred.patches = uint32_t(plan->patches.size());
   for (uint32_t l : plan->labels) pred.reused_triangles += l != 0;
   pred.remainder_bytes = plan->remainder.size();
+  pred.predicted_bytes = pred.payload.size();
   return write(frame, pred, draco_bytes, stats);
 }
 
@@ -165,6 +168,7 @@ Status Encoder::write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes
     stats->reused_triangles = chosen.reused_triangles;
     stats->reused_area_fraction = leading_area_fraction(last_.mesh, chosen.reused_triangles);
     stats->remainder_bytes = chosen.remainder_bytes;
+    stats->predicted_bytes = chosen.predicted_bytes;
     if (key) stats->keyframe_reason = chosen.keyframe_reason;
   }
   ++frame_count_;

@@ -98,32 +98,6 @@ bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uin
   return true;
 }
 
-// Traces next[] into loops, each starting at its smallest vertex, loops ordered by it.
-bool trace_loops(const std::unordered_map<uint32_t, uint32_t>& next,
-                 std::vector<std::vector<uint32_t>>& loops) {
-  std::vector<uint32_t> starts;
-  starts.reserve(next.size());
-  for (const auto& [a, b] : next) starts.push_back(a);
-  std::sort(starts.begin(), starts.end());
-  std::unordered_map<uint32_t, uint8_t> seen;
-  loops.clear();
-  for (uint32_t s : starts) {
-    if (seen.count(s)) continue;
-    std::vector<uint32_t> loop;
-    uint32_t v = s;
-    while (!seen.count(v)) {
-      seen[v] = 1;
-      loop.push_back(v);
-      auto it = next.find(v);
-      if (it == next.end()) return false;
-      v = it->second;
-    }
-    if (v != s) return false;  // ran into another loop: not a simple boundary
-    loops.push_back(std::move(loop));
-  }
-  return true;
-}
-
 // One accepted patch of the matcher, with the map from parent source vertices to their
 // images on the new frame.
 struct PatchInfo {
@@ -173,6 +147,7 @@ class Planner {
   Status prepare();
   void initial_labels();
   bool clean_reuse();                // topology of the reused region; true if it changed
+  bool clean_reuse_once();
   Status place_vertices(bool* changed);  // residuals; drops what misses the surface
   StatusOr<DecodedFrame> decode_reuse() const;
   Status cover(const DecodedFrame& reused);
@@ -180,6 +155,11 @@ class Planner {
   // Pairs and zips the loops; on failure fills `bad` with reused canonical vertices to drop.
   bool zip(const DecodedFrame& reused, std::vector<uint32_t>& bad);
   StatusOr<std::vector<uint8_t>> encode_remainder(const DecodedFrame& reused);
+  bool fail(const char* why) {
+    seam_failure_ = why;
+    return false;
+  }
+  std::string seam_failure_;
   void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
 
   const DecodedFrame& ref_;
@@ -194,6 +174,7 @@ class Planner {
   std::vector<Vec3d> normals_;
   std::vector<Vec3> t_normals_;
   std::optional<match::ClosestPointFinder> t_finder_;
+  std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
   double step_ = 0, tol_ = 0;
   match::MatchResult match_;
   std::vector<PatchInfo> patches_;
@@ -201,10 +182,16 @@ class Planner {
   PredictedFrame plan_;
   ReuseLayout layout_;
   std::vector<uint8_t> in_b_;  // per frame triangle: in the remainder
-  std::vector<match::Tri> seam_;  // (kind << 31 | index) corners: see encode_remainder
+  std::vector<match::Tri> seam_;  // fill triangles, corners kReusedBit | canonical index
+  std::unordered_map<uint32_t, uint32_t> snap_;  // remainder seam vertex -> reused vertex
 };
 
 constexpr uint32_t kReusedBit = 0x80000000u;  // a seam corner that is a reused vertex
+// A new vertex is covered within this many times the tolerance: the reused region is another
+// tessellation of the same surface, and the two differ between their vertices by the sum of
+// their chord errors even where every vertex lies on the other surface.
+constexpr double kCoverFactor = 2.0;
+constexpr size_t kMaxFanLoop = 16;  // reused holes up to this many vertices are fanned shut
 
 Status Planner::prepare() {
   R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
@@ -244,6 +231,15 @@ void Planner::initial_labels() {
 }
 
 bool Planner::clean_reuse() {
+  auto& labels = plan_.labels;
+  const uint64_t before = std::count_if(labels.begin(), labels.end(), [](uint32_t l) { return l; });
+  const bool changed = clean_reuse_once();
+  const uint64_t after = std::count_if(labels.begin(), labels.end(), [](uint32_t l) { return l; });
+  stats_.dropped_topology += uint32_t(before - after);
+  return changed;
+}
+
+bool Planner::clean_reuse_once() {
   bool changed = false;
   auto& labels = plan_.labels;
   for (size_t f = 0; f < labels.size(); ++f) {
@@ -373,7 +369,7 @@ Status Planner::place_vertices(bool* changed) {
     if (!(nd.dot(nr) > 0.2 * nd.norm() * nr.norm())) folded.push_back(f);
   }
   stats_.dropped_vertices += uint32_t(bad.size());
-  stats_.dropped_triangles += uint32_t(folded.size());
+  stats_.dropped_folds += uint32_t(folded.size());
   for (uint32_t v : bad)
     for (uint32_t t : r_vt_.of(v)) plan_.labels[t] = 0;
   for (uint32_t f : folded) plan_.labels[f] = 0;
@@ -395,6 +391,7 @@ Status Planner::cover(const DecodedFrame& reused) {
   if (a.triangles.empty()) return Status();
   Surface A = match::surface_from_arrays(a.positions, a.triangles);
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder a_finder, match::ClosestPointFinder::build(A));
+  a_finder_.emplace(std::move(a_finder));
   std::unordered_map<uint32_t, uint32_t> next;
   std::vector<uint8_t> all(A.triangle_count(), 1);
   boundary_next(A.triangles, all, A.vertex_count(), false, next);
@@ -409,7 +406,7 @@ Status Planner::cover(const DecodedFrame& reused) {
   for (uint32_t v = 0; v < T_.vertex_count(); ++v) {
     if (t_irregular_[v]) continue;
     const Vec3& p = T_.positions[v];
-    if (a_finder.closest(p).distance > tol_) continue;
+    if (a_finder_->closest(p).distance > kCoverFactor * tol_) continue;
     double len = 0;
     int edges = 0;
     for (uint32_t t : t_vt_.of(v))
@@ -458,90 +455,133 @@ bool Planner::clean_remainder() {
   return changed;
 }
 
+// Ear clipping of a polygon on a surface: repeatedly cuts the convex ear (with respect to the
+// polygon's Newell normal) with the shortest new edge. The triangles keep the polygon's
+// orientation.
+void clip_ears(std::vector<uint32_t> poly, const std::vector<Vec3>& pos,
+               std::vector<match::Tri>& out) {
+  Vec3 normal = Vec3::Zero();
+  for (size_t i = 0; i < poly.size(); ++i)
+    normal += pos[poly[i]].cross(pos[poly[(i + 1) % poly.size()]]);
+  while (poly.size() > 3) {
+    const size_t n = poly.size();
+    size_t best = 0;
+    double best_len = INFINITY;
+    bool best_convex = false;
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3& a = pos[poly[(i + n - 1) % n]];
+      const Vec3& b = pos[poly[i]];
+      const Vec3& c = pos[poly[(i + 1) % n]];
+      const bool convex = (b - a).cross(c - b).dot(normal) > 0;
+      const double len = (c - a).squaredNorm();
+      if ((convex && !best_convex) || (convex == best_convex && len < best_len)) {
+        best = i, best_len = len, best_convex = convex;
+      }
+    }
+    out.push_back({poly[(best + n - 1) % n], poly[best], poly[(best + 1) % n]});
+    poly.erase(poly.begin() + std::ptrdiff_t(best));
+  }
+  if (poly.size() == 3) out.push_back({poly[0], poly[1], poly[2]});
+}
+
+// The seam, by snapping and filling: every remainder vertex on a seam moves onto its nearest
+// reused boundary vertex (and is welded to it); what lies between the reused boundary and the
+// snapped remainder edges is a set of polygons whose corners are all reused vertices, traced
+// as cycles of directed edges with the gap on their left and closed by ear clipping. This
+// handles any number of loops on either side (a remainder loop running along several reused
+// components, reused holes with no remainder inside) without pairing loops.
 bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   seam_.clear();
+  snap_.clear();
   bad.clear();
   const Mesh& a = reused.mesh;
-  // Reused triangles are the first ones of the decoded mesh, all of it here.
   std::vector<match::Tri> a_tris(a.triangles.begin(), a.triangles.end());
   std::vector<uint8_t> all(a_tris.size(), 1);
   std::unordered_map<uint32_t, uint32_t> a_next, b_next;
-  std::vector<std::vector<uint32_t>> a_loops, b_loops;
-  if (!boundary_next(a_tris, all, a.vertex_count(), false, a_next) ||
-      !trace_loops(a_next, a_loops))
-    return false;  // clean_reuse() guarantees simple loops; this is a safety net
-  if (!boundary_next(T_.triangles, in_b_, T_.vertex_count(), true, b_next) ||
-      !trace_loops(b_next, b_loops))
-    return false;
-  if (a_loops.empty() && b_loops.empty()) return true;
-  // Nearest reused boundary vertex of each remainder loop vertex votes for its loop.
-  std::vector<Vec3> a_points;
-  std::vector<uint32_t> a_loop_of;
-  for (uint32_t l = 0; l < a_loops.size(); ++l)
-    for (uint32_t v : a_loops[l]) {
-      a_points.push_back(to_eigen(a.positions[v]));
-      a_loop_of.push_back(l);
+  if (!boundary_next(a_tris, all, a.vertex_count(), false, a_next))
+    return fail("reused boundary not simple");
+  if (!boundary_next(T_.triangles, in_b_, T_.vertex_count(), true, b_next))
+    return fail("remainder boundary not simple");
+  if (a_next.empty() && b_next.empty()) return true;
+  if (a_next.empty()) return fail("remainder loops but no reused boundary");
+  std::vector<Vec3> a_pos(a.vertex_count());
+  for (size_t i = 0; i < a.vertex_count(); ++i) a_pos[i] = to_eigen(a.positions[i]);
+  std::vector<uint32_t> a_boundary;
+  for (const auto& [v, w] : a_next) a_boundary.push_back(v);
+  std::sort(a_boundary.begin(), a_boundary.end());
+  std::vector<Vec3> points;
+  for (uint32_t v : a_boundary) points.push_back(a_pos[v]);
+  match::PointCloud cloud{&points};
+  match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+
+  // Snap each seam vertex of the remainder; one that is far from every reused boundary vertex
+  // (an island of the remainder inside the reused region, or a wide gap) cannot be snapped:
+  // the reused triangles nearest to it are dropped and the plan redone.
+  std::vector<uint32_t> b_seam;
+  for (const auto& [u, w] : b_next) b_seam.push_back(u);
+  std::sort(b_seam.begin(), b_seam.end());
+  for (uint32_t u : b_seam) {
+    const Vec3& p = T_.positions[u];
+    uint32_t idx = 0;
+    double d2 = 0;
+    tree.knnSearch(p.data(), 1, &idx, &d2);
+    double len = 0;
+    int edges = 0;
+    for (uint32_t t : t_vt_.of(u))
+      for (uint32_t w : T_.triangles[t])
+        if (w != u) len += (T_.positions[w] - p).norm(), ++edges;
+    const double reach = 1.5 * len / std::max(edges, 1);
+    if (d2 > reach * reach) {
+      const match::Tri& t = a.triangles[a_finder_->closest(p).triangle];
+      bad.insert(bad.end(), t.begin(), t.end());
+      continue;
     }
-  std::vector<std::vector<uint32_t>> partners(a_loops.size());
-  std::vector<uint32_t> b_partner(b_loops.size(), kNone);
-  if (!a_points.empty()) {
-    match::PointCloud cloud{&a_points};
-    match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    tree.buildIndex();
-    for (uint32_t l = 0; l < b_loops.size(); ++l) {
-      std::map<uint32_t, uint32_t> votes;
-      for (uint32_t v : b_loops[l]) {
-        uint32_t idx = 0;
-        double d2 = 0;
-        tree.knnSearch(T_.positions[v].data(), 1, &idx, &d2);
-        ++votes[a_loop_of[idx]];
+    snap_[u] = a_boundary[idx];
+  }
+  if (!bad.empty()) return fail("remainder vertices too far from the reused boundary");
+
+  // Gap edges, all between reused vertices: each reused boundary edge reversed, each snapped
+  // remainder seam edge reversed (the remainder lies on its left, the gap on its right).
+  struct Edge {
+    uint32_t to;
+    bool reused;
+    bool used = false;
+  };
+  std::map<uint32_t, std::vector<Edge>> out;
+  for (const auto& [v, w] : a_next) out[w].push_back({v, true});
+  for (const auto& [u, w] : b_next) {
+    const uint32_t su = snap_[u], sw = snap_[w];
+    if (su != sw) out[sw].push_back({su, false});
+  }
+  // Trace cycles (every vertex has as many gap edges in as out, so each walk closes); at a
+  // vertex with several ways on, alternate kinds (a reused edge is followed by a remainder edge
+  // and vice versa), which separates the polygons meeting there.
+  for (auto& [start, edges] : out) {
+    for (size_t e0 = 0; e0 < edges.size(); ++e0) {
+      if (edges[e0].used) continue;
+      std::vector<uint32_t> cycle{start};
+      Edge* e = &edges[e0];
+      for (size_t guard = 0;; ++guard) {
+        if (guard > 4 * a.vertex_count() + 8) return fail("gap cycle does not close");
+        e->used = true;
+        const uint32_t v = e->to;
+        const bool kind = e->reused;
+        if (v == start) break;
+        cycle.push_back(v);
+        auto it = out.find(v);
+        if (it == out.end()) return fail("gap edge leads nowhere");
+        Edge* next = nullptr;
+        for (Edge& c : it->second)
+          if (!c.used && (!next || (next->reused == kind && c.reused != kind))) next = &c;
+        if (!next) return fail("gap edges unbalanced");
+        e = next;
       }
-      uint32_t best = votes.begin()->first;
-      for (const auto& [loop, n] : votes)
-        if (n > votes[best]) best = loop;
-      b_partner[l] = best;
-      partners[best].push_back(l);
+      if (cycle.size() >= 3) clip_ears(cycle, a_pos, seam_);
     }
   }
-  bool ok = true;
-  for (uint32_t l = 0; l < a_loops.size(); ++l)
-    if (partners[l].size() != 1) {
-      ok = false;
-      for (uint32_t v : a_loops[l]) bad.push_back(v);
-    }
-  if (!ok || a_loops.empty()) return ok && b_loops.empty();
-  // Zip each pair: walk the reused loop forward and the remainder loop backward.
-  for (uint32_t l = 0; l < a_loops.size(); ++l) {
-    const std::vector<uint32_t>& al = a_loops[l];
-    std::vector<uint32_t> bl = b_loops[partners[l][0]];
-    std::reverse(bl.begin(), bl.end());
-    const size_t n = al.size(), m = bl.size();
-    auto apos = [&](size_t i) { return to_eigen(a.positions[al[i % n]]); };
-    auto bpos = [&](size_t j) { return T_.positions[bl[j % m]]; };
-    size_t j0 = 0;
-    double best = INFINITY;
-    for (size_t j = 0; j < m; ++j) {
-      const double d = (bpos(j) - apos(0)).squaredNorm();
-      if (d < best) best = d, j0 = j;
-    }
-    size_t i = 0, j = 0;
-    while (i < n || j < m) {
-      const bool can_a = i < n, can_b = j < m;
-      bool advance_a;
-      if (!can_b) advance_a = true;
-      else if (!can_a) advance_a = false;
-      else advance_a = (apos(i + 1) - bpos(j0 + j)).squaredNorm() <=
-                       (apos(i) - bpos(j0 + j + 1)).squaredNorm();
-      const uint32_t ai = al[i % n] | kReusedBit, bj = bl[(j0 + j) % m];
-      if (advance_a) {
-        seam_.push_back({al[(i + 1) % n] | kReusedBit, ai, bj});
-        ++i;
-      } else {
-        seam_.push_back({bj, bl[(j0 + j + 1) % m], ai});
-        ++j;
-      }
-    }
-  }
+  for (match::Tri& t : seam_)
+    for (uint32_t& v : t) v |= kReusedBit;
   return true;
 }
 
@@ -566,10 +606,16 @@ StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reu
     return it->second;
   };
   uint32_t remainder = 0;
+  auto key = [&](uint32_t v) {
+    auto it = snap_.find(v);
+    return it == snap_.end() ? v : (it->second | kReusedBit);
+  };
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     if (!in_b_[f]) continue;
     const match::Tri& t = T_.triangles[f];
-    rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
+    const uint32_t k0 = key(t[0]), k1 = key(t[1]), k2 = key(t[2]);
+    if (k0 == k1 || k1 == k2 || k2 == k0) continue;  // collapsed by snapping
+    rem.triangles.push_back({vertex(k0), vertex(k1), vertex(k2)});
     ++remainder;
   }
   for (const match::Tri& t : seam_) rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
@@ -597,12 +643,12 @@ void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_compon
       for (uint32_t t : r_vt_.of(v))
         if (plan_.labels[t]) drop[uf.find(t)] = 1;
     for (uint32_t f = 0; f < plan_.labels.size(); ++f)
-      if (plan_.labels[f] && drop[uf.find(f)]) plan_.labels[f] = 0, ++stats_.dropped_triangles;
+      if (plan_.labels[f] && drop[uf.find(f)]) plan_.labels[f] = 0, ++stats_.dropped_seam;
     return;
   }
   for (uint32_t v : ref_vertices)
     for (uint32_t t : r_vt_.of(v))
-      if (plan_.labels[t]) plan_.labels[t] = 0, ++stats_.dropped_triangles;
+      if (plan_.labels[t]) plan_.labels[t] = 0, ++stats_.dropped_seam;
 }
 
 StatusOr<std::optional<PredictedFrame>> Planner::run() {
@@ -618,6 +664,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
   }
   for (const match::MatchedPatch& p : match_.patches) patches_.push_back(make_patch_info(p));
   initial_labels();
+  for (uint32_t l : plan_.labels) stats_.matched_triangles += l != 0;
   for (int round = 0; round < options_.max_rounds; ++round) {
     stats_.rounds = uint32_t(round + 1);
     for (int iter = 0; iter < 16; ++iter) {
@@ -634,7 +681,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
     std::vector<uint32_t> bad;
     if (!zip(reused, bad)) {
       if (bad.empty()) break;
-      drop_around(bad, round + 2 >= options_.max_rounds);
+      drop_around(bad, round + 1 >= options_.max_rounds);
       continue;
     }
     MC_ASSIGN_OR_RETURN(plan_.remainder, encode_remainder(reused));
@@ -645,7 +692,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
   }
   stats_.plan_seconds = seconds_since(start);
   stats_.failure = layout_.vertices.empty() ? "nothing reusable within the error bound"
-                                            : "the seam could not be closed";
+                                            : "the seam could not be closed: " + seam_failure_;
   return std::optional<PredictedFrame>();
 }
 

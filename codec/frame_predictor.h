@@ -36,8 +36,8 @@ struct PredictorOptions {
   // reused vertex from the new surface and of a covered new vertex from the reused region.
   double max_error = 5e-4;
   match::MatchOptions match;  // seeding defaults to kIdentity (consecutive frames)
-  uint32_t min_component_triangles = 8;  // smaller reused components are not worth a seam
-  int max_rounds = 4;                    // re-plans after a failed seam
+  uint32_t min_component_triangles = 32;  // smaller reused components are not worth a seam
+  int max_rounds = 6;                    // plans tried (the last drops whole components)
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
 
@@ -46,7 +46,11 @@ struct PredictorStats {
   uint32_t matched_patches = 0;      // patches the matcher returned
   uint32_t reused_triangles = 0;     // reference triangles finally reused
   uint32_t dropped_vertices = 0;     // reused vertices dropped for the error bound
-  uint32_t dropped_triangles = 0;    // reference triangles dropped (folds, topology, seams)
+  uint32_t dropped_folds = 0;        // reused triangles dropped because they fold
+  uint32_t dropped_topology = 0;     // ... to keep the reused region manifold, away from the
+                                     // reference's own boundary, in components large enough
+  uint32_t dropped_seam = 0;         // ... around loops that could not be zipped
+  uint32_t matched_triangles = 0;    // reference triangles in matched patches
   uint32_t remainder_triangles = 0;  // new-frame triangles coded in the remainder
   uint32_t seam_triangles = 0;
   uint32_t rounds = 0;

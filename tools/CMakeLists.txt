@@ -7,7 +7,7 @@ target_include_directories(mc_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
 # The decoding tools build without the matcher (and so without CGAL); the encoder needs it.
 if(MC_BUILD_MATCHER)
   add_executable(mcenc mcenc.cpp)
-  target_link_libraries(mcenc PRIVATE mc_codec mc_matcher mc_tool_common mc_warnings
+  target_link_libraries(mcenc PRIVATE mc_codec mc_predict mc_matcher mc_tool_common mc_warnings
     nlohmann_json::nlohmann_json)
 endif()
 add_executable(mcdec mcdec.cpp)

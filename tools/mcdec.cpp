@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,27 @@ struct Options {
   std::string format = "obj";
   std::string frames;  // "A:B", inclusive; either side may be empty
   bool draco = false;
+  bool ids = false;         // persistent vertex ids (PLY "id", glTF "_ID")
+  bool velocities = false;  // per-vertex velocities (PLY "vx vy vz", glTF "_VELOCITY")
   bool quiet = false;
 };
+
+// Velocities of a frame's vertices: (p - p_source) x frame rate, in units per second when the
+// stream knows its frame rate and per frame otherwise; zero for vertices without a source
+// (every vertex of a keyframe, the remainder of a predicted frame).
+std::vector<std::array<float, 3>> velocities(const DecodedFrame& frame,
+                                             const DecodedFrame* previous, double rate) {
+  std::vector<std::array<float, 3>> v(frame.mesh.vertex_count(), {0.f, 0.f, 0.f});
+  if (!previous) return v;
+  for (size_t i = 0; i < v.size(); ++i) {
+    const uint32_t s = frame.source_vertex[i];
+    if (s == DecodedFrame::kNoSource || s >= previous->mesh.vertex_count()) continue;
+    for (int a = 0; a < 3; ++a)
+      v[i][size_t(a)] = float((double(frame.mesh.positions[i][size_t(a)]) -
+                               double(previous->mesh.positions[s][size_t(a)])) * rate);
+  }
+  return v;
+}
 
 struct FrameRange {
   uint32_t first = 0, last = 0;
@@ -66,16 +86,42 @@ std::string frame_name(uint32_t index, uint32_t frame_count, const std::string& 
   return buffer;
 }
 
-Status write_frame(Decoder& decoder, uint32_t index, const Options& o, const fs::path& path) {
-  MC_ASSIGN_OR_RETURN(Mesh mesh, decoder.decode_frame(index));
-  if (o.draco && decoder.frames()[index].type == fmt::FrameType::kKeyframe && !mesh.empty()) {
-    MC_ASSIGN_OR_RETURN(std::vector<uint8_t> payload, decoder.frame_payload(index));
-    return write_glb_draco(path.string(), payload, uint32_t(mesh.vertex_count()),
-                           uint32_t(mesh.triangle_count()), bounding_box(mesh));
+// The previous frame's state, when velocities need it.
+struct Previous {
+  std::optional<uint32_t> index;
+  DecodedFrame state;
+};
+
+Status write_frame(Decoder& decoder, uint32_t index, const Options& o, const fs::path& path,
+                   Previous& previous) {
+  const bool predicted = decoder.frames()[index].type == fmt::FrameType::kPredicted;
+  if (o.velocities && predicted && previous.index != index - 1) {
+    MC_ASSIGN_OR_RETURN(previous.state, decoder.decode_frame_state(index - 1));
+    previous.index = index - 1;
   }
-  if (o.format == "obj") return write_obj(path.string(), mesh);
-  if (o.format == "ply") return write_ply(path.string(), mesh);
-  return write_glb(path.string(), mesh);
+  MC_ASSIGN_OR_RETURN(DecodedFrame state, decoder.decode_frame_state(index));
+  const Mesh& mesh = state.mesh;
+  VertexExtras extras;
+  if (o.ids) extras.ids = state.vertex_ids;
+  if (o.velocities) {
+    const auto& h = decoder.header();
+    const double rate = h.frame_rate_num ? double(h.frame_rate_num) / h.frame_rate_den : 1.0;
+    extras.velocities = velocities(state, predicted ? &previous.state : nullptr, rate);
+  }
+  if (o.velocities) {
+    previous.index = index;
+    previous.state = std::move(state);
+  }
+  const Mesh& out = o.velocities ? previous.state.mesh : mesh;
+  const VertexExtras* ex = (o.ids || o.velocities) ? &extras : nullptr;
+  if (o.format == "obj") return write_obj(path.string(), out);
+  if (o.format == "ply") return write_ply(path.string(), out, ex);
+  if (o.draco && !predicted && !out.empty()) {
+    MC_ASSIGN_OR_RETURN(std::vector<uint8_t> payload, decoder.frame_payload(index));
+    return write_glb_draco(path.string(), payload, uint32_t(out.vertex_count()),
+                           uint32_t(out.triangle_count()), bounding_box(out));
+  }
+  return write_glb(path.string(), out, ex);
 }
 
 // Moves every file of `staging` into `dir`, then removes `staging`.
@@ -93,6 +139,10 @@ Status run(const Options& o) {
   if (o.format != "obj" && o.format != "ply" && o.format != "glb")
     return invalid_argument("--format must be obj, ply or glb, got '" + o.format + "'");
   if (o.draco && o.format != "glb") return invalid_argument("--draco needs --format glb");
+  if ((o.ids || o.velocities) && o.format == "obj")
+    return invalid_argument("--ids and --velocities need --format ply or glb");
+  if ((o.ids || o.velocities) && o.draco)
+    return invalid_argument("--ids and --velocities cannot be combined with --draco");
   MC_ASSIGN_OR_RETURN(Decoder decoder, Decoder::open_file(o.input));
   MC_ASSIGN_OR_RETURN(FrameRange range, parse_range(o.frames, decoder.frame_count()));
 
@@ -103,10 +153,11 @@ Status run(const Options& o) {
   fs::create_directories(staging, ec);
   if (ec) return io_error(staging.string() + ": cannot create: " + ec.message());
 
+  Previous previous;
   Progress progress(kTool, range.last - range.first + 1);
   for (uint32_t i = range.first; i <= range.last; ++i) {
     const fs::path path = staging / frame_name(i, decoder.frame_count(), o.format);
-    Status s = write_frame(decoder, i, o, path);
+    Status s = write_frame(decoder, i, o, path, previous);
     if (!s.ok()) {
       fs::remove_all(staging, ec);
       return s.with_context(o.input);
@@ -133,6 +184,11 @@ int main(int argc, char** argv) {
   app.add_option("--frames", o.frames, "frames A:B (inclusive; A: or :B open), or one frame A");
   app.add_flag("--draco", o.draco,
                "with --format glb: keyframes as glTF KHR_draco_mesh_compression, payload copied");
+  app.add_flag("--ids", o.ids,
+               "persistent vertex ids: PLY property 'id', glTF attribute _ID (needs ply or glb)");
+  app.add_flag("--velocities", o.velocities,
+               "vertex velocities (units/s, or units/frame without --fps at encode): PLY "
+               "'vx vy vz', glTF _VELOCITY");
   app.add_flag("-q,--quiet", o.quiet, "no summary line");
   return run_tool(kTool, app, argc, argv, [&] { return run(o); });
 }

@@ -1,5 +1,8 @@
-// mcenc: encodes a sequence of mesh frames into one .mcs stream and reports its size against
-// the raw input and against per-frame Draco at the same settings (README.md, "mcenc").
+// mcenc: encodes a sequence of mesh frames into one .mcs stream (keyframes and predicted
+// frames that reuse matched patches of the previous decoded frame) and reports, per frame,
+// its size against per-frame Draco at the same settings, the area rebuilt from reused
+// patches, and the decoded frame's error against the original (README.md, "mcenc").
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -7,10 +10,12 @@
 #include <nlohmann/json.hpp>
 
 #include "codec/encoder.h"
+#include "codec/frame_predictor.h"
 #include "codec/frame_source.h"
 #include "codec/mesh_io.h"
 #include "format/file_io.h"
 #include "matcher/preprocess.h"
+#include "matcher/surface_distance.h"
 #include "tools/tool_common.h"
 
 namespace mc::tools {
@@ -25,6 +30,10 @@ struct Options {
   int qp = 11;
   int cl = 7;
   bool intra = false;
+  uint32_t gop = 30;
+  double max_error = PredictorOptions().max_error;
+  std::string seeding = "identity";
+  bool errors = true;
   double fps = 0.0;
   bool quiet = false;
 };
@@ -57,6 +66,23 @@ void add_defects(nlohmann::json& total, const nlohmann::json& frame) {
     total[it.key()] = total.value(it.key(), uint64_t(0)) + it.value().get<uint64_t>();
 }
 
+// The decoded frame against the original: Hausdorff and RMS relative to the original's
+// bounding-box diagonal (both directions), D1/D2 PSNR with the diagonal as peak.
+StatusOr<nlohmann::json> error_json(const Mesh& original, const Mesh& decoded) {
+  if (original.empty() || decoded.empty()) return nlohmann::json::object();
+  const double diag = bounding_box(original).diagonal();
+  auto a = match::surface_from_arrays(original.positions, original.triangles);
+  auto b = match::surface_from_arrays(decoded.positions, decoded.triangles);
+  match::SamplingOptions so;
+  so.samples = 10000;
+  MC_ASSIGN_OR_RETURN(match::SurfaceDistance d, match::surface_distance(a, b, diag, so));
+  auto finite = [](double x) { return std::isfinite(x) ? x : 999.0; };
+  return nlohmann::json{{"hausdorff_rel", d.hausdorff / diag},
+                        {"rms_rel", d.rms / diag},
+                        {"d1_psnr", finite(d.d1_psnr)},
+                        {"d2_psnr", finite(d.d2_psnr)}};
+}
+
 void print_summary(const nlohmann::json& totals, const nlohmann::json& defects) {
   std::printf("\n%-8s %10s %10s %12s %10s %10s %12s\n", "frames", "vertices", "triangles",
               "bytes out", "bits/vert", "vs raw", "vs Draco");
@@ -66,9 +92,16 @@ void print_summary(const nlohmann::json& totals, const nlohmann::json& defects) 
               totals["triangles"].get<unsigned long long>(),
               totals["bytes"].get<unsigned long long>(), totals["bits_per_vertex"].get<double>(),
               totals["ratio_raw"].get<double>(), totals["ratio_draco"].get<double>());
-  std::printf("per-frame Draco at the same qp/cl: %llu bytes; container overhead %.2f%%\n",
+  std::printf("per-frame Draco at the same qp/cl: %llu bytes; saving %.1f%%\n",
               totals["draco_bytes"].get<unsigned long long>(),
-              totals["overhead_percent"].get<double>());
+              totals["savings_percent"].get<double>());
+  std::printf("keyframes %llu, predicted %llu; mean matched area of predicted frames %.1f%%\n",
+              totals["keyframes"].get<unsigned long long>(),
+              totals["predicted_frames"].get<unsigned long long>(),
+              100.0 * totals["mean_matched_area"].get<double>());
+  if (totals.contains("max_hausdorff_rel"))
+    std::printf("decoded error: max Hausdorff %.3g, mean RMS %.3g of the diagonal\n",
+                totals["max_hausdorff_rel"].get<double>(), totals["mean_rms_rel"].get<double>());
   std::printf("input defects (reported, all geometry coded):");
   for (auto it = defects.begin(); it != defects.end(); ++it)
     if (it.key() != "components") std::printf(" %s=%llu", it.key().c_str(),
@@ -81,6 +114,15 @@ Status run(const Options& o) {
   EncoderOptions eo;
   eo.keyframe = {o.qp, o.cl};
   eo.intra = o.intra;
+  eo.gop = o.gop;
+  if (!(o.max_error > 0.0)) return invalid_argument("--max-error must be positive");
+  PredictorOptions po;
+  po.max_error = o.max_error;
+  if (o.seeding == "identity") po.match.seeding = match::Seeding::kIdentity;
+  else if (o.seeding == "descriptors") po.match.seeding = match::Seeding::kDescriptors;
+  else return invalid_argument("--seeding must be identity or descriptors");
+  MatcherPredictor predictor(po);
+  if (!o.intra) eo.predictor = &predictor;
   if (o.fps < 0) return invalid_argument("--fps must be positive");
   if (o.fps > 0) {  // store as a rational with millihertz precision
     eo.frame_rate_num = uint32_t(o.fps * 1000.0 + 0.5);
@@ -90,7 +132,8 @@ Status run(const Options& o) {
   MC_ASSIGN_OR_RETURN(Encoder encoder, Encoder::create(&sink, eo));
 
   nlohmann::json frames = nlohmann::json::array(), defects_total = nlohmann::json::object();
-  uint64_t vertices = 0, triangles = 0, draco_bytes = 0, raw_bytes = 0;
+  uint64_t vertices = 0, triangles = 0, draco_bytes = 0, raw_bytes = 0, keyframes = 0;
+  double matched_area_sum = 0, max_hausdorff = 0, rms_sum = 0;
   Progress progress(kTool, files.size());
   for (size_t i = 0; i < files.size(); ++i) {
     ReadReport read_report;
@@ -106,18 +149,56 @@ Status run(const Options& o) {
     triangles += stats.triangles;
     draco_bytes += stats.draco_bytes;
     raw_bytes += 12ull * stats.vertices + 12ull * stats.triangles;
-    frames.push_back({{"index", stats.index},
+    const bool key = stats.type == fmt::FrameType::kKeyframe;
+    keyframes += key;
+    if (!key) matched_area_sum += stats.reused_area_fraction;
+    nlohmann::json frame = {{"index", stats.index},
                       {"file", files[i]},
-                      {"type", "key"},
+                      {"type", key ? "key" : "predicted"},
+                      {"matched_area", stats.reused_area_fraction},
                       {"vertices", stats.vertices},
                       {"triangles", stats.triangles},
                       {"decoded_vertices", stats.decoded_vertices},
                       {"decoded_triangles", stats.decoded_triangles},
                       {"bytes", stats.bytes},
                       {"draco_bytes", stats.draco_bytes},
+                      {"savings", stats.draco_bytes
+                                      ? 1.0 - double(stats.bytes) / double(stats.draco_bytes)
+                                      : 0.0},
+                      {"patches", stats.patches},
+                      {"reused_triangles", stats.reused_triangles},
+                      {"remainder_bytes", stats.remainder_bytes},
                       {"encode_ms", stats.encode_seconds * 1e3},
                       {"defects", defects},
-                      {"warnings", read_report.warnings}});
+                      {"warnings", read_report.warnings}};
+    if (key) frame["keyframe_reason"] = stats.keyframe_reason;
+    frame["predicted_bytes"] = stats.predicted_bytes;
+    if (!key || stats.predicted_bytes > 0) {
+      const PredictorStats& ps = predictor.last_stats();
+      frame["predictor"] = {{"matched_patches", ps.matched_patches},
+                            {"dropped_vertices", ps.dropped_vertices},
+                            {"matched_triangles", ps.matched_triangles},
+                            {"dropped_folds", ps.dropped_folds},
+                            {"dropped_topology", ps.dropped_topology},
+                            {"dropped_seam", ps.dropped_seam},
+                            {"remainder_triangles", ps.remainder_triangles},
+                            {"seam_triangles", ps.seam_triangles},
+                            {"reused_triangles", ps.reused_triangles},
+                            {"rounds", ps.rounds},
+                            {"match_ms", ps.match_seconds * 1e3},
+                            {"plan_ms", ps.plan_seconds * 1e3}};
+    } else if (eo.predictor && !predictor.last_stats().failure.empty()) {
+      frame["predictor_failure"] = predictor.last_stats().failure;
+    }
+    if (o.errors) {
+      MC_ASSIGN_OR_RETURN(nlohmann::json err, error_json(mesh, encoder.last_decoded()));
+      if (err.contains("hausdorff_rel")) {
+        max_hausdorff = std::max(max_hausdorff, err["hausdorff_rel"].get<double>());
+        rms_sum += err["rms_rel"].get<double>();
+      }
+      frame["error"] = err;
+    }
+    frames.push_back(std::move(frame));
     progress.update(i + 1);
   }
   MC_RETURN_IF_ERROR(encoder.finish());
@@ -136,7 +217,17 @@ Status run(const Options& o) {
       {"ratio_raw", double(raw_bytes) / safe_bytes},
       {"ratio_draco", double(draco_bytes) / safe_bytes},
       {"overhead_percent",
-       draco_bytes ? 100.0 * (double(bytes) - double(draco_bytes)) / double(draco_bytes) : 0.0}};
+       draco_bytes ? 100.0 * (double(bytes) - double(draco_bytes)) / double(draco_bytes) : 0.0},
+      {"savings_percent",
+       draco_bytes ? 100.0 * (1.0 - double(bytes) / double(draco_bytes)) : 0.0},
+      {"keyframes", keyframes},
+      {"predicted_frames", files.size() - keyframes},
+      {"mean_matched_area",
+       files.size() > keyframes ? matched_area_sum / double(files.size() - keyframes) : 0.0}};
+  if (o.errors) {
+    totals["max_hausdorff_rel"] = max_hausdorff;
+    totals["mean_rms_rel"] = files.empty() ? 0.0 : rms_sum / double(files.size());
+  }
   if (!o.report.empty()) {
     nlohmann::json report = {{"tool", kTool},
                              {"encoder", encoder_name()},
@@ -166,6 +257,15 @@ int main(int argc, char** argv) {
   app.add_option("--qp", o.qp, "position quantization bits (1-30)")->capture_default_str();
   app.add_option("--cl", o.cl, "Draco compression level (0-10)")->capture_default_str();
   app.add_flag("--intra", o.intra, "code every frame as a keyframe");
+  app.add_option("--gop", o.gop, "longest keyframe interval in frames (>= 1)")
+      ->capture_default_str();
+  app.add_option("--max-error", o.max_error,
+                 "largest error of reused geometry, relative to the bounding-box diagonal")
+      ->capture_default_str();
+  app.add_option("--seeding", o.seeding,
+                 "patch seeds: identity (consecutive frames, fast) or descriptors (thesis ch. 3)")
+      ->capture_default_str();
+  app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
   app.add_option("--report", o.report, "write a JSON report (per frame and totals)");
   app.add_flag("-q,--quiet", o.quiet, "no summary table");
