@@ -48,6 +48,8 @@ Status check_options(const MatchOptions& o) {
     return invalid_argument("match_meshes: seed_spacing must be in (0, 100)");
   if (o.max_rounds < 1 || o.max_rounds > 1000) return invalid_argument("match_meshes: max_rounds must be in [1, 1000]");
   if (o.idle_passes < 1 || o.idle_passes > 1000) return invalid_argument("match_meshes: idle_passes must be in [1, 1000]");
+  if (o.grow_steps < 0 || o.grow_steps > 8 || !(o.grow_factor > 1.0 && o.grow_factor <= 16.0))
+    return invalid_argument("match_meshes: grow_steps must be in [0, 8], grow_factor in (1, 16]");
   if (!(o.radius_factor >= 0.0) || !(o.neighbour_weight >= 0.0))
     return invalid_argument("match_meshes: radius_factor and neighbour_weight must be >= 0");
   return Status::ok_status();
@@ -315,13 +317,35 @@ class GlobalMatcher {
   }
 
   // One candidate against the state at the start of the round (read only: thread safe).
+  // Ch. 7 "dynamic patch size": a pair that is accepted at its stage's size is matched again
+  // from the same seeds at grow_factor times the area, up to grow_steps times, while it stays
+  // valid and under the threshold; the largest such pair is the candidate.
   void evaluate(const Candidate& c, Evaluated& e) const {
+    attempt(c, c.area, e);
+    double area = c.area;
+    for (int step = 0; step < o_.grow_steps && e.pair; ++step) {
+      area *= o_.grow_factor;
+      Evaluated bigger;
+      attempt(c, area, bigger);
+      PairTimings& t = e.timings;
+      t.extract += bigger.timings.extract, t.icp += bigger.timings.icp;
+      t.parametrize += bigger.timings.parametrize, t.align += bigger.timings.align;
+      t.validate += bigger.timings.validate, t.error += bigger.timings.error, t.map += bigger.timings.map;
+      e.sync_ms += bigger.sync_ms;
+      if (!bigger.status.ok()) return void(e.status = bigger.status);
+      if (!bigger.pair) break;
+      e.pair = std::move(bigger.pair);
+      e.error_rel = bigger.error_rel;
+    }
+  }
+
+  void attempt(const Candidate& c, double area, Evaluated& e) const {
     try {
       PairOptions po = o_.pair;
-      po.patch.area = c.area;
+      po.patch.area = area;
       // A geodesic radius bound as well: next to matched regions a patch grown by area alone
       // creeps along their border, farther than its target (grown from one seed) reaches.
-      po.patch.radius = o_.radius_factor * std::sqrt(c.area / kPi);
+      po.patch.radius = o_.radius_factor * std::sqrt(area / kPi);
       po.icp_initial = c.initial;
       // Ch. 7 "ICP modification": pull the source vertices already matched nearby (within
       // 1.25 patch radii of the seed) towards their images, so that the new patch's motion
@@ -329,7 +353,7 @@ class GlobalMatcher {
       IcpConstraint constraint;
       if (o_.neighbour_weight > 0.0) {
         const Vec3 seed = src_.point(c.source);
-        const double reach = 1.25 * std::sqrt(c.area / kPi);
+        const double reach = 1.25 * std::sqrt(area / kPi);
         for (uint32_t v : imaged_vertices_)
           if ((src_.positions[v] - seed).squaredNorm() < reach * reach) {
             constraint.source_points.push_back(src_.positions[v]);

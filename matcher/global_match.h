@@ -76,6 +76,10 @@ struct MatchOptions {
   // kIdentity: seeds at least seed_spacing x the stage-0 patch radius (sqrt(area / pi))
   // apart. Expansion seeds use the same factor with each stage's radius.
   double seed_spacing = 2.0;
+  // Ch. 7 dynamic patch size: an acceptable pair is re-matched at grow_factor x its area, up to
+  // grow_steps times, while it stays valid and under the threshold (0: fixed sizes).
+  int grow_steps = 0;
+  double grow_factor = 2.0;
   // Source patches also stop at radius_factor x sqrt(area / pi) geodesically (0: area only).
   double radius_factor = 1.5;
   // Expansion (line 11) moves to the next, smaller size after this many passes in a row add
