@@ -12,6 +12,7 @@
 #include "codec/keyframe_codec.h"
 #include "matcher/closest_point.h"
 #include "matcher/point_kd_tree.h"
+#include "matcher/surface_distance.h"
 #include "matcher/union_find.h"
 
 namespace mc {
@@ -149,6 +150,7 @@ class Planner {
   bool clean_reuse();                // topology of the reused region; true if it changed
   bool clean_reuse_once();
   Status place_vertices(bool* changed);  // residuals; drops what misses the surface
+  Status fit_offsets(int iterations);    // normal residuals fitted to the new vertices
   StatusOr<DecodedFrame> decode_reuse() const;
   Status cover(const DecodedFrame& reused);
   bool clean_remainder();
@@ -175,7 +177,7 @@ class Planner {
   std::vector<Vec3> t_normals_;
   std::optional<match::ClosestPointFinder> t_finder_;
   std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
-  double step_ = 0, tol_ = 0;
+  double step_ = 0, tol_ = 0, diag_ = 0;
   match::MatchResult match_;
   std::vector<PatchInfo> patches_;
 
@@ -203,7 +205,8 @@ Status Planner::prepare() {
   normals_ = reference_normals(ref_.mesh);
   t_normals_ = match::vertex_normals(T_);
   step_ = residual_step(ref_.mesh, settings_.quantization_bits);
-  tol_ = options_.max_error * bounding_box(frame_).diagonal();
+  diag_ = bounding_box(frame_).diagonal();
+  tol_ = 0.5 * options_.max_error * diag_;
   if (!(step_ > 0) || !(tol_ > 0)) return invalid_argument("predictor: empty frame");
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder finder, match::ClosestPointFinder::build(T_));
   t_finder_.emplace(std::move(finder));
@@ -374,6 +377,88 @@ Status Planner::place_vertices(bool* changed) {
     for (uint32_t t : r_vt_.of(v)) plan_.labels[t] = 0;
   for (uint32_t f : folded) plan_.labels[f] = 0;
   *changed = !bad.empty() || !folded.empty();
+  return Status();
+}
+
+// Vertices placed on the new surface still leave the reused triangles' chords below it on
+// convex parts and above it on concave ones, by up to the sagitta h^2 kappa / 8, so the two
+// tessellations differ by about twice that between their vertices. A few Jacobi sweeps of the
+// linear least-squares problem min sum_t (d_t - sum_v w_tv c_v ds_v)^2 + lambda |ds|^2 over the
+// normal residuals (d_t: signed distance of new vertex t from its closest reused triangle,
+// w_tv: barycentric weight of corner v there, c_v: cosine between the corner's residual
+// direction and the triangle normal) move the reused surface through the new vertices in the
+// least-squares sense, as surface fitting does (e.g. Hoppe et al., "Mesh optimization",
+// SIGGRAPH 1993, the vertex-position step). Vertices that would move beyond the tolerance
+// from the new surface keep their placement.
+Status Planner::fit_offsets(int iterations) {
+  const size_t n = layout_.vertices.size();
+  if (n == 0 || iterations <= 0) return Status();
+  std::vector<uint32_t> first(n, kNone);
+  size_t at = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
+    if (mode == ResidualMode::kNormal) first[i] = uint32_t(at);
+    at += size_t(residual_count(mode));
+  }
+  std::vector<RigidMotion> motions;
+  for (const PatchMotion& p : plan_.patches) motions.push_back(dequantize_motion(p, step_));
+  std::vector<Vec3> moved(n), dir(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t v = layout_.vertices[i];
+    const RigidMotion& m = motions[layout_.owner[i]];
+    moved[i] = to_eigen(m.apply({double(ref_.mesh.positions[v][0]),
+                                 double(ref_.mesh.positions[v][1]),
+                                 double(ref_.mesh.positions[v][2])}));
+    dir[i] = to_eigen(m.rotate(normals_[v]));
+  }
+  std::vector<double> offset(n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    if (first[i] != kNone) offset[i] = double(plan_.residuals[first[i]]) * step_;
+  std::vector<match::Tri> tris;
+  for (uint32_t f = 0; f < plan_.labels.size(); ++f)
+    if (plan_.labels[f]) {
+      const match::Tri& t = R_.triangles[f];
+      tris.push_back({layout_.slot[t[0]], layout_.slot[t[1]], layout_.slot[t[2]]});
+    }
+  const double lambda = 0.05;
+  for (int it = 0; it < iterations; ++it) {
+    Surface A;
+    A.positions.resize(n);
+    for (size_t i = 0; i < n; ++i) A.positions[i] = moved[i] + offset[i] * dir[i];
+    A.triangles = tris;
+    auto finder = match::ClosestPointFinder::build(A);
+    if (!finder.ok()) return Status();  // nothing of positive area to fit
+    std::vector<double> num(n, 0.0), den(n, lambda);
+    for (uint32_t t = 0; t < T_.vertex_count(); ++t) {
+      if (t_irregular_[t]) continue;
+      const Vec3& p = T_.positions[t];
+      const auto hit = finder->closest(p);
+      if (hit.distance > 3.0 * kCoverFactor * tol_) continue;
+      const match::Tri& tri = A.triangles[hit.triangle];
+      const Vec3 nt = A.triangle_cross(hit.triangle).normalized();
+      const match::TriangleProjection pr = match::project_on_triangle(
+          p, A.positions[tri[0]], A.positions[tri[1]], A.positions[tri[2]]);
+      if (pr.feature != 6) continue;  // only points over a triangle's interior
+      const double d = (p - hit.point).dot(nt);
+      const double w[3] = {1.0 - pr.u - pr.v, pr.u, pr.v};
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = tri[size_t(k)];
+        const double c = w[k] * dir[v].dot(nt);
+        num[v] += c * d;
+        den[v] += c * c;
+      }
+    }
+    for (size_t i = 0; i < n; ++i)
+      if (first[i] != kNone) offset[i] += 0.8 * num[i] / den[i];
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (first[i] == kNone) continue;
+    const int32_t q = int32_t(std::clamp(std::lround(offset[i] / step_), -(1l << 30), 1l << 30));
+    Vec3d p;
+    for (int a = 0; a < 3; ++a)
+      p[size_t(a)] = moved[i][a] + double(q) * step_ * dir[i][a];
+    if (t_finder_->closest(as_float(p)).distance <= tol_) plan_.residuals[first[i]] = q;
+  }
   return Status();
 }
 
@@ -674,6 +759,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
       if (!topo && !moved) break;
     }
     if (layout_.vertices.empty()) break;
+    MC_RETURN_IF_ERROR(fit_offsets(options_.fit_iterations));
     MC_ASSIGN_OR_RETURN(DecodedFrame reused, decode_reuse());
     MC_RETURN_IF_ERROR(cover(reused));
     for (int k = 0; k < 8 && clean_remainder(); ++k) {
@@ -685,6 +771,24 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
       continue;
     }
     MC_ASSIGN_OR_RETURN(plan_.remainder, encode_remainder(reused));
+    // The promise of --max-error, checked on what the decoder will output.
+    MC_ASSIGN_OR_RETURN(auto bytes, serialize_predicted_frame(plan_, ref_.mesh));
+    MC_ASSIGN_OR_RETURN(DecodedFrame decoded,
+                        decode_predicted_frame(bytes, ref_, settings_.quantization_bits,
+                                               uint64_t(1) << 28));
+    match::SamplingOptions sampling;
+    sampling.samples = 5000;
+    MC_ASSIGN_OR_RETURN(
+        match::SurfaceDistance dist,
+        match::surface_distance(T_, match::surface_from_arrays(decoded.mesh.positions,
+                                                               decoded.mesh.triangles),
+                                diag_, sampling));
+    stats_.hausdorff_rel = dist.hausdorff / diag_;
+    if (stats_.hausdorff_rel > options_.max_error) {
+      stats_.failure = "decoded Hausdorff distance above --max-error";
+      stats_.plan_seconds = seconds_since(start);
+      return std::optional<PredictedFrame>();
+    }
     stats_.reused_triangles = 0;
     for (uint32_t l : plan_.labels) stats_.reused_triangles += l != 0;
     stats_.plan_seconds = seconds_since(start);

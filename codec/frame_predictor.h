@@ -13,14 +13,17 @@
 //      until nothing changes;
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
-//   4. joins each boundary loop of the remainder to the boundary loop of the reused region it
-//      faces with a zipper strip (advance on whichever loop gives the shorter new edge, as in
-//      contour stitching, Fuchs, Kedem and Uselton, CACM 1977, greedy form);
+//   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex and closes
+//      the polygons left between the two boundaries by ear clipping (any number of loops on
+//      either side; no loop pairing);
 //   5. codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
-//      welded to reused vertices (so the decoded frame has no crack at the seam).
+//      welded to reused vertices (so the decoded frame has no crack at the seam);
+//   6. decodes the plan and measures its Hausdorff distance to the new frame: above
+//      `max_error`, no prediction.
 //
-// A loop that faces no loop or several is not zipped: the reused component at fault is dropped
-// and the plan redone, a bounded number of times; failing that, no prediction (a keyframe).
+// A remainder vertex too far from every reused boundary vertex (an island of the remainder
+// inside the reused region) gets a hole cut above it and the plan is redone, a bounded number
+// of times; failing that, no prediction (a keyframe).
 #pragma once
 
 #include <optional>
@@ -32,11 +35,15 @@
 namespace mc {
 
 struct PredictorOptions {
-  // --max-error: largest distance, relative to the new frame's bounding-box diagonal, of a
-  // reused vertex from the new surface and of a covered new vertex from the reused region.
-  double max_error = 5e-4;
+  // --max-error: the largest Hausdorff distance between a predicted frame as decoded and the
+  // original frame, relative to the original's bounding-box diagonal. A predicted frame that
+  // would exceed it is not made (the encoder writes a keyframe). Within the plan, reused
+  // vertices stay within half of it of the new surface and covered new vertices within it of
+  // the reused region.
+  double max_error = 1e-3;
   match::MatchOptions match;  // seeding defaults to kIdentity (consecutive frames)
   uint32_t min_component_triangles = 32;  // smaller reused components are not worth a seam
+  int fit_iterations = 3;  // least-squares sweeps fitting reused vertices to the new frame
   int max_rounds = 6;                    // plans tried (the last drops whole components)
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
@@ -54,6 +61,7 @@ struct PredictorStats {
   uint32_t remainder_triangles = 0;  // new-frame triangles coded in the remainder
   uint32_t seam_triangles = 0;
   uint32_t rounds = 0;
+  double hausdorff_rel = 0.0;  // of the decoded predicted frame (when one was planned)
   double match_seconds = 0.0, plan_seconds = 0.0;
   std::string failure;  // why nothing is predicted ("" when a plan was made)
 };

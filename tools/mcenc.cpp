@@ -185,6 +185,7 @@ Status run(const Options& o) {
                             {"seam_triangles", ps.seam_triangles},
                             {"reused_triangles", ps.reused_triangles},
                             {"rounds", ps.rounds},
+                            {"planned_hausdorff_rel", ps.hausdorff_rel},
                             {"match_ms", ps.match_seconds * 1e3},
                             {"plan_ms", ps.plan_seconds * 1e3}};
     } else if (eo.predictor && !predictor.last_stats().failure.empty()) {
