@@ -7,7 +7,7 @@
 //                    [--max-patch-triangles T] [--icp-iterations N] [--icp-convergence C]
 //                    [--icp-region-steps N] [--fractions F,F,...] [--spacing S] [--rounds N]
 //                    [--neighbour-weight W] [--radius-factor R] [--idle-passes N]
-//                    [--grow-steps N] [--pairs N]
+//                    [--grow-steps N] [--failed-spacing F] [--pairs N]
 //   FRAME...: two or more mesh files; each consecutive pair is matched. Default: the first two
 //   frames of ../shared/corpus/real/tvmc-collision.
 #include <chrono>
@@ -38,7 +38,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: bench_match FRAME... [--seeding identity|descriptors] [--threads N] "
                "[--threshold E] [--max-patch-triangles T] [--icp-iterations N] [--icp-convergence C] "
-               "[--icp-region-steps N] [--fractions F,F,...] [--spacing S] [--rounds N] [--neighbour-weight W] [--radius-factor R] [--idle-passes N] [--grow-steps N] [--pairs N]\n");
+               "[--icp-region-steps N] [--fractions F,F,...] [--spacing S] [--rounds N] [--neighbour-weight W] [--radius-factor R] [--idle-passes N] [--grow-steps N] [--failed-spacing F] [--pairs N]\n");
   return 1;
 }
 
@@ -88,6 +88,8 @@ int main(int argc, char** argv) {
       o.idle_passes = std::atoi(argv[++i]);
     } else if (a == "--grow-steps" && has_value) {
       o.grow_steps = std::atoi(argv[++i]);
+    } else if (a == "--failed-spacing" && has_value) {
+      o.failed_spacing = std::atof(argv[++i]);
     } else if (a == "--rounds" && has_value) {
       o.max_rounds = std::atoi(argv[++i]);
     } else if (a == "--pairs" && has_value) {

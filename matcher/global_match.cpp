@@ -50,6 +50,8 @@ Status check_options(const MatchOptions& o) {
   if (o.idle_passes < 1 || o.idle_passes > 1000) return invalid_argument("match_meshes: idle_passes must be in [1, 1000]");
   if (o.grow_steps < 0 || o.grow_steps > 8 || !(o.grow_factor > 1.0 && o.grow_factor <= 16.0))
     return invalid_argument("match_meshes: grow_steps must be in [0, 8], grow_factor in (1, 16]");
+  if (!(o.failed_spacing >= 0.0 && o.failed_spacing <= 100.0))
+    return invalid_argument("match_meshes: failed_spacing must be in [0, 100]");
   if (!(o.radius_factor >= 0.0) || !(o.neighbour_weight >= 0.0))
     return invalid_argument("match_meshes: radius_factor and neighbour_weight must be >= 0");
   return Status::ok_status();
@@ -105,6 +107,13 @@ class DiskSampler {
  public:
   explicit DiskSampler(double spacing) : r_(spacing) {}
   bool try_add(const Vec3& p) {
+    if (near(p)) return false;
+    add(p);
+    return true;
+  }
+  void add(const Vec3& p) { grid_[key(cell(p))].push_back(p); }
+  // Whether a point closer than the spacing was added.
+  bool near(const Vec3& p) const {
     const Eigen::Vector3i c = cell(p);
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
@@ -112,10 +121,9 @@ class DiskSampler {
           const auto it = grid_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
           if (it == grid_.end()) continue;
           for (const Vec3& q : it->second)
-            if ((q - p).squaredNorm() < r_ * r_) return false;
+            if ((q - p).squaredNorm() < r_ * r_) return true;
         }
-    grid_[key(c)].push_back(p);
-    return true;
+    return false;
   }
 
  private:
@@ -182,11 +190,16 @@ class GlobalMatcher {
     for (size_t stage = 0; stage < o_.patch_area_fractions.size(); ++stage) {
       const double area = stage_area(stage);
       std::vector<uint8_t> tried(src_.triangle_count(), 0);
+      // Seeds whose pair failed at this size block the frontier near them (within
+      // failed_spacing stage radii): a region that failed once rarely passes on the next try.
+      DiskSampler failed(std::max(1e-300, o_.failed_spacing * std::sqrt(area / kPi)));
       for (int pass = 0, idle = 0; pass < kMaxPasses && idle < o_.idle_passes; ++pass) {
-        std::vector<Candidate> c = expansion_candidates(area, tried);
+        std::vector<Candidate> c = expansion_candidates(area, tried, o_.failed_spacing > 0 ? &failed : nullptr);
         if (c.empty()) break;
         const size_t before = r_.patches.size();
-        MC_RETURN_IF_ERROR(run_rounds(std::move(c), false));
+        std::vector<Vec3> failures;
+        MC_RETURN_IF_ERROR(run_rounds(std::move(c), false, &failures));
+        for (const Vec3& p : failures) failed.add(p);
         idle = r_.patches.size() == before ? idle + 1 : 0;
       }
     }
@@ -228,7 +241,8 @@ class GlobalMatcher {
 
   // Algorithm 4 line 11: seeds on unmatched source triangles touching the matched domain,
   // each with the transform of the patch it touches.
-  std::vector<Candidate> expansion_candidates(double area, std::vector<uint8_t>& tried) {
+  std::vector<Candidate> expansion_candidates(double area, std::vector<uint8_t>& tried,
+                                              const DiskSampler* failed) {
     std::vector<int32_t> vertex_owner(src_.vertex_count(), kNone);
     for (uint32_t t = 0; t < src_.triangle_count(); ++t)
       if (src_owner_[size_t(t)] != kNone)
@@ -243,6 +257,7 @@ class GlobalMatcher {
         if (vertex_owner[v] != kNone && (owner == kNone || vertex_owner[v] < owner)) owner = vertex_owner[v];
       if (owner == kNone) continue;
       const Vec3 c = centroid(src_, t);
+      if (failed && failed->near(c)) continue;
       if (!disk.try_add(c)) continue;
       tried[t] = 1;
       const MatchedPatch& q = r_.patches[size_t(owner)];
@@ -254,11 +269,16 @@ class GlobalMatcher {
   }
 
   // Lines 8-10 for one batch: match all candidates, accept greedily, re-match the deferred.
-  Status run_rounds(std::vector<Candidate> candidates, bool retry_deferred) {
+  // `failures` (may be null) receives the source seed points of candidates without a pair.
+  Status run_rounds(std::vector<Candidate> candidates, bool retry_deferred,
+                    std::vector<Vec3>* failures = nullptr) {
     for (int round = 0; round < o_.max_rounds && !candidates.empty(); ++round) {
       std::vector<Evaluated> ev(candidates.size());
       evaluate_all(candidates, ev);
       for (const Evaluated& e : ev) MC_RETURN_IF_ERROR(e.status);
+      if (failures)
+        for (size_t i = 0; i < ev.size(); ++i)
+          if (!ev[i].pair) failures->push_back(src_.point(candidates[i].source));
       std::vector<size_t> order;
       for (size_t i = 0; i < ev.size(); ++i)
         if (ev[i].pair) order.push_back(i);

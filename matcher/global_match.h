@@ -85,6 +85,9 @@ struct MatchOptions {
   // Expansion (line 11) moves to the next, smaller size after this many passes in a row add
   // no patch (each pass seeds frontier triangles not tried before at this size).
   int idle_passes = 2;
+  // Expansion seeds are not placed within failed_spacing x the stage radius of a seed whose
+  // pair failed at that size (0: off).
+  double failed_spacing = 1.0;
   int max_rounds = 8;       // acceptance rounds per stage (each re-matches deferred pairs)
   // Ch. 7 soft constraint: weight of the point-to-point terms pulling already matched source
   // vertices near a new seed to their images (IcpConstraint). 0: off.
