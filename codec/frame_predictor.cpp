@@ -57,6 +57,27 @@ std::vector<uint8_t> irregular_vertices(const Surface& s) {
   return out;
 }
 
+// Vertices on edges that are not used exactly once in each direction (open, nonmanifold or
+// inconsistently oriented edges).
+std::vector<uint32_t> irregular_edge_vertices(const std::vector<Triangle>& triangles) {
+  std::unordered_map<uint64_t, int> directed;
+  directed.reserve(triangles.size() * 3);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) ++directed[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])];
+  std::vector<uint32_t> out;
+  for (const auto& [key, n] : directed) {
+    const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+    auto it = directed.find(edge_key(b, a));
+    if (n > 1 || it == directed.end() || it->second > 1) {
+      out.push_back(a);
+      out.push_back(b);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 // Splits the triangles in `tris` (all incident to vertex v) into fans connected through edges
 // at v; returns the fan id per entry.
 std::vector<uint32_t> fans_at(uint32_t v, std::span<const uint32_t> tris,
@@ -162,6 +183,7 @@ class Planner {
     return false;
   }
   std::string seam_failure_;
+  size_t t_irregular_edge_vertices_ = 0;  // of the new frame itself
   void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
 
   const DecodedFrame& ref_;
@@ -186,6 +208,7 @@ class Planner {
   std::vector<uint8_t> in_b_;  // per frame triangle: in the remainder
   std::vector<match::Tri> seam_;  // fill triangles, corners kReusedBit | canonical index
   std::unordered_map<uint32_t, uint32_t> snap_;  // remainder seam vertex -> reused vertex
+  std::vector<match::Tri> b_tris_;  // remainder triangles after snapping (kReusedBit corners)
 };
 
 constexpr uint32_t kReusedBit = 0x80000000u;  // a seam corner that is a reused vertex
@@ -202,6 +225,7 @@ Status Planner::prepare() {
   t_vt_ = match::vertex_triangles(T_);
   r_irregular_ = irregular_vertices(R_);
   t_irregular_ = irregular_vertices(T_);
+  t_irregular_edge_vertices_ = irregular_edge_vertices(frame_.triangles).size();
   normals_ = reference_normals(ref_.mesh);
   t_normals_ = match::vertex_normals(T_);
   step_ = residual_step(ref_.mesh, settings_.quantization_bits);
@@ -587,7 +611,12 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
     return fail("reused boundary not simple");
   if (!boundary_next(T_.triangles, in_b_, T_.vertex_count(), true, b_next))
     return fail("remainder boundary not simple");
-  if (a_next.empty() && b_next.empty()) return true;
+  b_tris_.clear();
+  if (a_next.empty() && b_next.empty()) {
+    for (uint32_t f = 0; f < T_.triangle_count(); ++f)
+      if (in_b_[f]) b_tris_.push_back(T_.triangles[f]);
+    return true;
+  }
   if (a_next.empty()) return fail("remainder loops but no reused boundary");
   std::vector<Vec3> a_pos(a.vertex_count());
   for (size_t i = 0; i < a.vertex_count(); ++i) a_pos[i] = to_eigen(a.positions[i]);
@@ -626,18 +655,45 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   }
   if (!bad.empty()) return fail("remainder vertices too far from the reused boundary");
 
-  // Gap edges, all between reused vertices: each reused boundary edge reversed, each snapped
-  // remainder seam edge reversed (the remainder lies on its left, the gap on its right).
+  // The remainder triangles after snapping: those collapsed to an edge or lying wholly on
+  // reused vertices are dropped (the fill covers their place).
+  auto key = [&](uint32_t v) {
+    auto it = snap_.find(v);
+    return it == snap_.end() ? v : (it->second | kReusedBit);
+  };
+  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+    if (!in_b_[f]) continue;
+    const match::Tri& t = T_.triangles[f];
+    const match::Tri k{key(t[0]), key(t[1]), key(t[2])};
+    if (k[0] == k[1] || k[1] == k[2] || k[2] == k[0]) continue;
+    if ((k[0] & k[1] & k[2]) & kReusedBit) continue;
+    b_tris_.push_back(k);
+  }
+  // Gap edges, all between reused vertices: each reused boundary edge reversed, and each
+  // boundary edge of the snapped remainder between two reused vertices reversed; an edge
+  // met from both sides needs no fill.
+  std::unordered_map<uint64_t, int> b_directed;
+  for (const match::Tri& t : b_tris_)
+    for (int k = 0; k < 3; ++k) ++b_directed[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])];
+  std::unordered_map<uint64_t, int> gap;
+  for (const auto& [v, w] : a_next) ++gap[edge_key(w, v)];
+  for (const auto& [e, n] : b_directed) {
+    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    if (b_directed.count(edge_key(w, u))) continue;
+    if (!((u & w) & kReusedBit)) return fail("remainder edge left open by snapping");
+    ++gap[edge_key(w & ~kReusedBit, u & ~kReusedBit)];
+  }
   struct Edge {
     uint32_t to;
     bool reused;
     bool used = false;
   };
   std::map<uint32_t, std::vector<Edge>> out;
-  for (const auto& [v, w] : a_next) out[w].push_back({v, true});
-  for (const auto& [u, w] : b_next) {
-    const uint32_t su = snap_[u], sw = snap_[w];
-    if (su != sw) out[sw].push_back({su, false});
+  for (const auto& [e, n] : gap) {
+    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    auto opposite = gap.find(edge_key(w, u));
+    if (opposite != gap.end()) continue;  // met from both sides: no fill
+    for (int k = 0; k < n; ++k) out[u].push_back({w, a_next.count(w) && a_next.at(w) == u});
   }
   // Trace cycles (every vertex has as many gap edges in as out, so each walk closes); at a
   // vertex with several ways on, alternate kinds (a reused edge is followed by a remainder edge
@@ -691,16 +747,8 @@ StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reu
     return it->second;
   };
   uint32_t remainder = 0;
-  auto key = [&](uint32_t v) {
-    auto it = snap_.find(v);
-    return it == snap_.end() ? v : (it->second | kReusedBit);
-  };
-  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
-    if (!in_b_[f]) continue;
-    const match::Tri& t = T_.triangles[f];
-    const uint32_t k0 = key(t[0]), k1 = key(t[1]), k2 = key(t[2]);
-    if (k0 == k1 || k1 == k2 || k2 == k0) continue;  // collapsed by snapping
-    rem.triangles.push_back({vertex(k0), vertex(k1), vertex(k2)});
+  for (const match::Tri& t : b_tris_) {
+    rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
     ++remainder;
   }
   for (const match::Tri& t : seam_) rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
@@ -783,6 +831,25 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
         match::surface_distance(T_, match::surface_from_arrays(decoded.mesh.positions,
                                                                decoded.mesh.triangles),
                                 diag_, sampling));
+    // Seams must not add cracks or fold-overs: the decoded frame may have no more irregular
+    // edges than the new frame has. Otherwise drop the reuse around them and plan again.
+    const std::vector<uint32_t> irregular = irregular_edge_vertices(decoded.mesh.triangles);
+    if (irregular.size() > t_irregular_edge_vertices_) {
+      std::vector<uint32_t> near;
+      const uint32_t reused_n = uint32_t(layout_.vertices.size());
+      for (uint32_t v : irregular) {
+        if (v < reused_n) {
+          near.push_back(v);
+          continue;
+        }
+        const Vec3 p = to_eigen(decoded.mesh.positions[v]);
+        const match::Tri& t = reused.mesh.triangles[a_finder_->closest(p).triangle];
+        near.insert(near.end(), t.begin(), t.end());
+      }
+      seam_failure_ = "the seam left irregular edges";
+      drop_around(near, round + 1 >= options_.max_rounds);
+      continue;
+    }
     stats_.hausdorff_rel = dist.hausdorff / diag_;
     if (stats_.hausdorff_rel > options_.max_error) {
       stats_.failure = "decoded Hausdorff distance above --max-error";

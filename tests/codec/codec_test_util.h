@@ -112,4 +112,18 @@ inline double quantization_bound(const Mesh& mesh, int bits) {
   return 0.5 * draco_step(mesh, bits) + 4.0 * 1.1920929e-7 * magnitude;
 }
 
+// True when every undirected edge is used by exactly two triangles, once in each direction
+// (a closed, consistently oriented, edge-manifold mesh: no crack, no fold-over seam).
+inline bool every_edge_twice(const Mesh& m) {
+  std::unordered_map<uint64_t, int> directed;
+  for (const Triangle& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (++directed[(a << 32) | b] > 1) return false;
+    }
+  for (const auto& [key, n] : directed)
+    if (!directed.count(((key & 0xffffffffu) << 32) | (key >> 32))) return false;
+  return !m.triangles.empty();
+}
+
 }  // namespace mc::test

@@ -1,0 +1,199 @@
+// Predicted frames end to end: the matcher-driven predictor in the encoder's closed loop, and
+// the decoder reproducing the encoder's reconstruction exactly, with closed seams, the error
+// bound, random access, persistent ids and corrupted predicted frames.
+#include "codec/frame_predictor.h"
+
+#include <gtest/gtest.h>
+
+#include <unordered_set>
+
+#include "codec/decoder.h"
+#include "corpus/generator.h"
+#include "format/byte_io.h"
+#include "matcher/surface_distance.h"
+#include "tests/codec/codec_test_util.h"
+
+namespace mc {
+namespace {
+
+std::vector<Mesh> corpus_frames(corpus::Kind kind, uint32_t count) {
+  corpus::GeneratorOptions o;
+  o.kind = kind;
+  o.frames = count;
+  std::vector<Mesh> frames;
+  for (uint32_t i = 0; i < count; ++i) {
+    auto f = corpus::generate_frame(o, i);
+    EXPECT_TRUE(f.ok());
+    frames.push_back(f->mesh);
+  }
+  return frames;
+}
+
+struct Encoded {
+  std::vector<uint8_t> bytes;
+  std::vector<FrameStats> stats;
+  std::vector<DecodedFrame> reconstructions;  // the encoder's
+};
+
+Encoded encode(const std::vector<Mesh>& frames, double max_error) {
+  PredictorOptions po;
+  po.max_error = max_error;
+  MatcherPredictor predictor(po);
+  EncoderOptions eo;
+  eo.predictor = &predictor;
+  fmt::MemorySink sink;
+  auto encoder = Encoder::create(&sink, eo);
+  EXPECT_TRUE(encoder.ok());
+  Encoded out;
+  for (const Mesh& f : frames) {
+    FrameStats s;
+    Status st = encoder->add_frame(f, &s);
+    EXPECT_TRUE(st.ok()) << st.to_string();
+    out.stats.push_back(s);
+    out.reconstructions.push_back(encoder->last_decoded_state());
+  }
+  EXPECT_TRUE(encoder->finish().ok());
+  out.bytes = sink.take();
+  return out;
+}
+
+double hausdorff_rel(const Mesh& original, const Mesh& decoded) {
+  auto d = match::surface_distance(
+      match::surface_from_arrays(original.positions, original.triangles),
+      match::surface_from_arrays(decoded.positions, decoded.triangles),
+      bounding_box(original).diagonal());
+  EXPECT_TRUE(d.ok());
+  return d->hausdorff / bounding_box(original).diagonal();
+}
+
+class PredictedStatic : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    frames_ = new std::vector<Mesh>(corpus_frames(corpus::Kind::kStatic, 5));
+    // 3e-3 lets this coarse (3k-vertex) sequence predict; at the default 1e-3 the reused
+    // tessellation differs from each new one by more than the bound (spec/FORMAT.md notes).
+    encoded_ = new Encoded(encode(*frames_, kMaxError));
+  }
+  static void TearDownTestSuite() {
+    delete frames_;
+    delete encoded_;
+  }
+  static constexpr double kMaxError = 3e-3;
+  static std::vector<Mesh>* frames_;
+  static Encoded* encoded_;
+};
+std::vector<Mesh>* PredictedStatic::frames_ = nullptr;
+Encoded* PredictedStatic::encoded_ = nullptr;
+
+TEST_F(PredictedStatic, PredictsAndSavesBytes) {
+  uint32_t predicted = 0;
+  for (const FrameStats& s : encoded_->stats)
+    if (s.type == fmt::FrameType::kPredicted) {
+      ++predicted;
+      EXPECT_LT(s.bytes, s.draco_bytes);
+      EXPECT_GT(s.reused_area_fraction, 0.3);
+    }
+  EXPECT_GE(predicted, 1u);  // measured: 1 of 4 (seams fail on the others; spec/FORMAT.md)
+}
+
+TEST_F(PredictedStatic, DecoderReproducesTheEncodersReconstruction) {
+  auto decoder = Decoder::open(std::make_unique<fmt::MemorySource>(encoded_->bytes));
+  ASSERT_TRUE(decoder.ok()) << decoder.status().to_string();
+  for (uint32_t i = 0; i < decoder->frame_count(); ++i) {
+    auto frame = decoder->decode_frame_state(i);
+    ASSERT_TRUE(frame.ok()) << frame.status().to_string();
+    const DecodedFrame& e = encoded_->reconstructions[i];
+    EXPECT_EQ(frame->mesh.positions, e.mesh.positions) << "frame " << i;
+    EXPECT_EQ(frame->mesh.triangles, e.mesh.triangles) << "frame " << i;
+    EXPECT_EQ(frame->vertex_ids, e.vertex_ids) << "frame " << i;
+  }
+}
+
+TEST_F(PredictedStatic, SeamsAreClosedAndTheErrorBoundHolds) {
+  for (size_t i = 0; i < frames_->size(); ++i) {
+    const Mesh& decoded = encoded_->reconstructions[i].mesh;
+    EXPECT_TRUE(test::every_edge_twice(decoded)) << "frame " << i;
+    // The encoder checks the bound on 5000 samples; a denser measure may find a little more.
+    EXPECT_LE(hausdorff_rel((*frames_)[i], decoded), 1.25 * kMaxError) << "frame " << i;
+  }
+}
+
+TEST_F(PredictedStatic, RandomAccessEqualsSequentialDecoding) {
+  auto sequential = Decoder::open(std::make_unique<fmt::MemorySource>(encoded_->bytes));
+  ASSERT_TRUE(sequential.ok());
+  std::vector<Mesh> in_order;
+  for (uint32_t i = 0; i < sequential->frame_count(); ++i)
+    in_order.push_back(*sequential->decode_frame(i));
+  for (uint32_t i : {4u, 1u, 3u, 0u, 2u}) {
+    auto fresh = Decoder::open(std::make_unique<fmt::MemorySource>(encoded_->bytes));
+    ASSERT_TRUE(fresh.ok());
+    auto mesh = fresh->decode_frame(i);
+    ASSERT_TRUE(mesh.ok()) << mesh.status().to_string();
+    EXPECT_EQ(mesh->positions, in_order[i].positions) << "frame " << i;
+    EXPECT_EQ(mesh->triangles, in_order[i].triangles) << "frame " << i;
+  }
+}
+
+TEST_F(PredictedStatic, ReusedVerticesKeepTheirIds) {
+  for (size_t i = 1; i < frames_->size(); ++i) {
+    if (encoded_->stats[i].type != fmt::FrameType::kPredicted) continue;
+    const DecodedFrame& prev = encoded_->reconstructions[i - 1];
+    const DecodedFrame& cur = encoded_->reconstructions[i];
+    std::unordered_set<uint32_t> seen;
+    for (size_t v = 0; v < cur.mesh.vertex_count(); ++v) {
+      EXPECT_TRUE(seen.insert(cur.vertex_ids[v]).second) << "id used twice in frame " << i;
+      const uint32_t s = cur.source_vertex[v];
+      if (s == DecodedFrame::kNoSource) {
+        EXPECT_GE(cur.vertex_ids[v], prev.next_id);
+      } else {
+        ASSERT_LT(s, prev.mesh.vertex_count());
+        EXPECT_EQ(cur.vertex_ids[v], prev.vertex_ids[s]);
+      }
+    }
+  }
+}
+
+TEST_F(PredictedStatic, CorruptedPredictedFramesFailCleanly) {
+  auto decoder = Decoder::open(std::make_unique<fmt::MemorySource>(encoded_->bytes));
+  ASSERT_TRUE(decoder.ok());
+  uint32_t target = 0;
+  for (uint32_t i = 0; i < decoder->frame_count(); ++i)
+    if (decoder->frames()[i].type == fmt::FrameType::kPredicted) target = i;
+  ASSERT_GT(target, 0u);
+  const fmt::FrameInfo info = decoder->frames()[target];
+  DecoderOptions unchecked;
+  unchecked.limits.verify_checksums = false;  // reach the payload parser behind the CRC
+  const uint64_t stride = std::max<uint64_t>(1, info.size / 300);
+  for (uint64_t at = info.offset + 8; at < info.offset + info.size - 4; at += stride) {
+    std::vector<uint8_t> bad = encoded_->bytes;
+    bad[size_t(at)] ^= 0x24;
+    auto d = Decoder::open(std::make_unique<fmt::MemorySource>(bad), unchecked);
+    if (!d.ok()) continue;
+    auto frame = d->decode_frame(target);
+    if (!frame.ok()) {
+      const StatusCode c = frame.status().code();
+      EXPECT_TRUE(c == StatusCode::kCorruptStream || c == StatusCode::kLimitExceeded)
+          << frame.status().to_string();
+    }
+  }
+  // With checksums on, any flipped payload byte is caught as corrupt.
+  std::vector<uint8_t> bad = encoded_->bytes;
+  bad[size_t(info.offset + info.size / 2)] ^= 0x01;
+  auto d = Decoder::open(std::make_unique<fmt::MemorySource>(bad));
+  ASSERT_TRUE(d.ok());
+  auto frame = d->decode_frame(target);
+  ASSERT_FALSE(frame.ok());
+  EXPECT_EQ(frame.status().code(), StatusCode::kCorruptStream);
+}
+
+TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
+  const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kBlobs, 3);
+  const Encoded e = encode(frames, PredictorOptions().max_error);
+  for (size_t i = 0; i < frames.size(); ++i)
+    EXPECT_LE(hausdorff_rel(frames[i], e.reconstructions[i].mesh),
+              1.25 * PredictorOptions().max_error)
+        << "frame " << i;
+}
+
+}  // namespace
+}  // namespace mc
