@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <nlohmann/json.hpp>
 
@@ -492,8 +493,8 @@ StatusOr<DecodedFrame> Planner::decode_reuse() const {
   return reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28);
 }
 
-// New-frame triangles the reused region covers: all corners within the tolerance of it and
-// at least 0.3 of their mean edge length from its boundary.
+// New-frame triangles the reused region covers: all corners within the cover tolerance of it
+// and inside its footprint.
 Status Planner::cover(const DecodedFrame& reused) {
   const Mesh& a = reused.mesh;
   in_b_.assign(T_.triangle_count(), 1);
@@ -504,35 +505,28 @@ Status Planner::cover(const DecodedFrame& reused) {
   std::unordered_map<uint32_t, uint32_t> next;
   std::vector<uint8_t> all(A.triangle_count(), 1);
   boundary_next(A.triangles, all, A.vertex_count(), false, next);
-  std::vector<Vec3> samples;
-  for (const auto& [p, q] : next)
-    for (int s = 0; s < 4; ++s)
-      samples.push_back(A.positions[p] + (A.positions[q] - A.positions[p]) * (s / 4.0));
-  match::PointCloud cloud{&samples};
-  match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  if (!samples.empty()) tree.buildIndex();
+  std::unordered_set<uint64_t> boundary_edges;
+  for (const auto& [p, q] : next) {
+    boundary_edges.insert(edge_key(p, q));
+    boundary_edges.insert(edge_key(q, p));
+  }
+  // Inside the reused region's footprint: the closest point is not on its boundary (a point
+  // beside the region projects onto a boundary edge or corner).
+  auto inside = [&](const Vec3& p, uint32_t triangle) {
+    const match::Tri& t = A.triangles[triangle];
+    const match::TriangleProjection pr = match::project_on_triangle(
+        p, A.positions[t[0]], A.positions[t[1]], A.positions[t[2]]);
+    if (pr.feature == 6) return true;
+    if (pr.feature < 3) return !next.count(t[size_t(pr.feature)]);
+    const int k = pr.feature - 3;
+    return !boundary_edges.count(edge_key(t[size_t(k)], t[size_t((k + 1) % 3)]));
+  };
   std::vector<uint8_t> covered(T_.vertex_count(), 0);
   for (uint32_t v = 0; v < T_.vertex_count(); ++v) {
     if (t_irregular_[v]) continue;
     const Vec3& p = T_.positions[v];
-    if (a_finder_->closest(p).distance > kCoverFactor * tol_) continue;
-    double len = 0;
-    int edges = 0;
-    for (uint32_t t : t_vt_.of(v))
-      for (uint32_t w : T_.triangles[t])
-        if (w != v) {
-          len += (T_.positions[w] - p).norm();
-          ++edges;
-        }
-    if (edges == 0) continue;
-    const double margin = 0.3 * len / edges;
-    if (!samples.empty()) {
-      uint32_t idx = 0;
-      double d2 = 0;
-      tree.knnSearch(p.data(), 1, &idx, &d2);
-      if (d2 < margin * margin) continue;
-    }
-    covered[v] = 1;
+    const auto hit = a_finder_->closest(p);
+    covered[v] = hit.distance <= kCoverFactor * tol_ && inside(p, hit.triangle);
   }
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     const match::Tri& t = T_.triangles[f];
@@ -825,7 +819,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
                         decode_predicted_frame(bytes, ref_, settings_.quantization_bits,
                                                uint64_t(1) << 28));
     match::SamplingOptions sampling;
-    sampling.samples = 5000;
+    sampling.samples = 20000;
     MC_ASSIGN_OR_RETURN(
         match::SurfaceDistance dist,
         match::surface_distance(T_, match::surface_from_arrays(decoded.mesh.positions,

@@ -113,7 +113,7 @@ TEST_F(PredictedStatic, SeamsAreClosedAndTheErrorBoundHolds) {
   for (size_t i = 0; i < frames_->size(); ++i) {
     const Mesh& decoded = encoded_->reconstructions[i].mesh;
     EXPECT_TRUE(test::every_edge_twice(decoded)) << "frame " << i;
-    // The encoder checks the bound on 5000 samples; a denser measure may find a little more.
+    // The encoder checks the bound on 20000 samples; a denser measure may find a little more.
     EXPECT_LE(hausdorff_rel((*frames_)[i], decoded), 1.25 * kMaxError) << "frame " << i;
   }
 }
