@@ -21,7 +21,7 @@ endif()
 # mcbench: begin (the codec against per-frame Draco on sequences: sizes, errors, times)
 if(MC_BUILD_MATCHER)
   add_executable(mcbench mcbench.cpp)
-  target_link_libraries(mcbench PRIVATE mc_codec mc_matcher mc_format mc_warnings CLI11::CLI11
+  target_link_libraries(mcbench PRIVATE mc_predict mc_codec mc_matcher mc_format mc_warnings CLI11::CLI11
     nlohmann_json::nlohmann_json)
 endif()
 # mcbench: end

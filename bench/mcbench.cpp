@@ -29,6 +29,7 @@
 #include "bench/equal_error.h"
 #include "codec/decoder.h"
 #include "codec/encoder.h"
+#include "codec/frame_predictor.h"
 #include "codec/frame_source.h"
 #include "codec/keyframe_codec.h"
 #include "codec/mesh_io.h"
@@ -45,6 +46,9 @@ struct Options {
   int qp = 11, cl = 7, ref_qp_min = 6, ref_qp_max = 16;
   uint32_t samples = 10000;
   int timing_repeats = 5;  // decode times are the fastest of this many runs
+  bool intra = false;      // keyframes only (format 1.0); else predicted frames too
+  uint32_t gop = 30;
+  double max_error = 1e-3;
   std::string json_path;
   std::vector<std::string> sequences;
 };
@@ -160,6 +164,12 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   EncoderOptions eo;
   eo.keyframe.quantization_bits = opt.qp;
   eo.keyframe.compression_level = opt.cl;
+  eo.intra = opt.intra;
+  eo.gop = opt.gop;
+  PredictorOptions po;
+  po.max_error = opt.max_error;
+  MatcherPredictor predictor(po);
+  if (!opt.intra) eo.predictor = &predictor;
   fmt::MemorySink sink;
   auto start = std::chrono::steady_clock::now();
   {
@@ -438,6 +448,10 @@ int main(int argc, char** argv) {
   app.add_option("--timing-repeats", opt.timing_repeats, "decode runs; the fastest is reported")
       ->check(CLI::Range(1, 100));
   app.add_option("--json", opt.json_path, "also write the results as JSON");
+  app.add_flag("--intra", opt.intra, "keyframes only (format 1.0)");
+  app.add_option("--gop", opt.gop, "longest keyframe interval");
+  app.add_option("--max-error", opt.max_error,
+                 "largest Hausdorff distance of a predicted frame, relative to the diagonal");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
