@@ -116,8 +116,15 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   Candidate pred;
   pred.type = fmt::FrameType::kPredicted;
   start = Clock::now();
-  MC_ASSIGN_OR_RETURN(std::optional<PredictedFrame> plan,
-                      options_.predictor->predict(last_, frame, options_.keyframe));
+  // A predictor that fails on this frame (messy input it cannot handle) costs the frame its
+  // prediction, not the stream: the frame becomes a keyframe and the reason is reported.
+  StatusOr<std::optional<PredictedFrame>> planned =
+      options_.predictor->predict(last_, frame, options_.keyframe);
+  if (!planned.ok()) {
+    key.keyframe_reason = "predictor error: " + planned.status().to_string();
+    return write(frame, key, draco_bytes, stats);
+  }
+  std::optional<PredictedFrame>& plan = *planned;
   if (!plan) return write(frame, key, draco_bytes, stats);
   MC_ASSIGN_OR_RETURN(pred.payload, serialize_predicted_frame(*plan, last_.mesh));
   pred.encode_seconds = seconds_since(start) + key.encode_seconds;

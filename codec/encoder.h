@@ -61,7 +61,8 @@ struct FrameStats {
   uint64_t remainder_bytes = 0;        // the Draco remainder inside the payload
   uint64_t predicted_bytes = 0;        // payload of the predicted candidate (0: none made)
   std::string keyframe_reason;         // why a keyframe ("first", "gop", "intra",
-                                       // "no reuse", "smaller", "empty")
+                                       // "no reuse", "smaller", "empty", or
+                                       // "predictor error: ...")
   double encode_seconds = 0, decode_seconds = 0;
 };
 

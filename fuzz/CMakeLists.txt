@@ -41,7 +41,8 @@ if(MC_BUILD_FUZZERS)
   # itself is the system library (not instrumented, but its crashes and over-reads into our
   # buffers still show).
   set(mc_decoder_sources ${PROJECT_SOURCE_DIR}/codec/mesh.cpp
-      ${PROJECT_SOURCE_DIR}/codec/keyframe_codec.cpp ${PROJECT_SOURCE_DIR}/codec/decoder.cpp)
+      ${PROJECT_SOURCE_DIR}/codec/keyframe_codec.cpp ${PROJECT_SOURCE_DIR}/codec/predicted_frame.cpp
+      ${PROJECT_SOURCE_DIR}/codec/decoder.cpp)
   add_executable(decoder_fuzz decoder_fuzz.cpp ${mc_format_sources} ${mc_decoder_sources})
   target_include_directories(decoder_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(decoder_fuzz PRIVATE mc_base mc_warnings zstd::libzstd_shared
