@@ -870,8 +870,14 @@ StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(
     stats_.failure = "empty frame";
     return std::optional<PredictedFrame>();
   }
-  Planner planner(reference, frame, settings, options_, stats_);
-  return planner.run();
+  // CGAL and the standard library report some failures (precondition violations on
+  // degenerate input, allocation) by exceptions; they stop at this boundary.
+  try {
+    Planner planner(reference, frame, settings, options_, stats_);
+    return planner.run();
+  } catch (const std::exception& e) {
+    return internal_error(std::string("predictor: ") + e.what());
+  }
 }
 
 std::string MatcherPredictor::settings_json() const {
