@@ -185,6 +185,7 @@ class Planner {
   }
   std::string seam_failure_;
   size_t t_irregular_edge_vertices_ = 0;  // of the new frame itself
+  std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
   void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
 
   const DecodedFrame& ref_;
@@ -227,6 +228,8 @@ Status Planner::prepare() {
   r_irregular_ = irregular_vertices(R_);
   t_irregular_ = irregular_vertices(T_);
   t_irregular_edge_vertices_ = irregular_edge_vertices(frame_.triangles).size();
+  for (const Triangle& t : frame_.triangles)
+    for (int k = 0; k < 3; ++k) t_directed_.insert(edge_key(t[size_t(k)], t[size_t((k + 1) % 3)]));
   normals_ = reference_normals(ref_.mesh);
   t_normals_ = match::vertex_normals(T_);
   step_ = residual_step(ref_.mesh, settings_.quantization_bits);
@@ -674,6 +677,8 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   for (const auto& [e, n] : b_directed) {
     const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
     if (b_directed.count(edge_key(w, u))) continue;
+    if (!((u | w) & kReusedBit) && !t_directed_.count(edge_key(w, u)))
+      continue;  // the new frame's own open boundary
     if (!((u & w) & kReusedBit)) return fail("remainder edge left open by snapping");
     ++gap[edge_key(w & ~kReusedBit, u & ~kReusedBit)];
   }
@@ -685,9 +690,10 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   std::map<uint32_t, std::vector<Edge>> out;
   for (const auto& [e, n] : gap) {
     const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    // An edge met from both sides needs no fill: opposite copies cancel in pairs.
     auto opposite = gap.find(edge_key(w, u));
-    if (opposite != gap.end()) continue;  // met from both sides: no fill
-    for (int k = 0; k < n; ++k) out[u].push_back({w, a_next.count(w) && a_next.at(w) == u});
+    const int keep = n - (opposite == gap.end() ? 0 : std::min(n, opposite->second));
+    for (int k = 0; k < keep; ++k) out[u].push_back({w, a_next.count(w) && a_next.at(w) == u});
   }
   // Trace cycles (every vertex has as many gap edges in as out, so each walk closes); at a
   // vertex with several ways on, alternate kinds (a reused edge is followed by a remainder edge
