@@ -561,33 +561,42 @@ bool Planner::clean_remainder() {
   return changed;
 }
 
-// Ear clipping of a polygon on a surface: repeatedly cuts the convex ear (with respect to the
-// polygon's Newell normal) with the shortest new edge. The triangles keep the polygon's
-// orientation.
-void clip_ears(std::vector<uint32_t> poly, const std::vector<Vec3>& pos,
-               std::vector<match::Tri>& out) {
+// Ear clipping of a polygon on a surface: repeatedly cuts the ear with the shortest new edge,
+// preferring ears convex with respect to the polygon's Newell normal, and never one whose new
+// edge already exists (`edges`, undirected keys, grows with the cut): that would make an edge
+// with three triangles. The triangles keep the polygon's orientation. False when no ear is
+// left to cut.
+bool clip_ears(std::vector<uint32_t> poly, const std::vector<Vec3>& pos,
+               std::unordered_set<uint64_t>& edges, std::vector<match::Tri>& out) {
+  auto undirected = [](uint32_t a, uint32_t b) { return edge_key(std::min(a, b), std::max(a, b)); };
   Vec3 normal = Vec3::Zero();
   for (size_t i = 0; i < poly.size(); ++i)
     normal += pos[poly[i]].cross(pos[poly[(i + 1) % poly.size()]]);
   while (poly.size() > 3) {
     const size_t n = poly.size();
-    size_t best = 0;
+    size_t best = n;
     double best_len = INFINITY;
     bool best_convex = false;
     for (size_t i = 0; i < n; ++i) {
-      const Vec3& a = pos[poly[(i + n - 1) % n]];
+      const uint32_t pa = poly[(i + n - 1) % n], pc = poly[(i + 1) % n];
+      if (edges.count(undirected(pa, pc))) continue;
+      const Vec3& a = pos[pa];
       const Vec3& b = pos[poly[i]];
-      const Vec3& c = pos[poly[(i + 1) % n]];
+      const Vec3& c = pos[pc];
       const bool convex = (b - a).cross(c - b).dot(normal) > 0;
       const double len = (c - a).squaredNorm();
       if ((convex && !best_convex) || (convex == best_convex && len < best_len)) {
         best = i, best_len = len, best_convex = convex;
       }
     }
-    out.push_back({poly[(best + n - 1) % n], poly[best], poly[(best + 1) % n]});
+    if (best == n) return false;
+    const uint32_t pa = poly[(best + n - 1) % n], pc = poly[(best + 1) % n];
+    edges.insert(undirected(pa, pc));
+    out.push_back({pa, poly[best], pc});
     poly.erase(poly.begin() + std::ptrdiff_t(best));
   }
   if (poly.size() == 3) out.push_back({poly[0], poly[1], poly[2]});
+  return true;
 }
 
 // The seam, by snapping and filling: every remainder vertex on a seam moves onto its nearest
@@ -695,6 +704,27 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
     const int keep = n - (opposite == gap.end() ? 0 : std::min(n, opposite->second));
     for (int k = 0; k < keep; ++k) out[u].push_back({w, a_next.count(w) && a_next.at(w) == u});
   }
+  // Edges the fill must not create again: those of the reused region and of the snapped
+  // remainder between reused vertices.
+  std::unordered_set<uint64_t> existing;
+  auto add_edges = [&](uint32_t a0, uint32_t a1, uint32_t a2) {
+    const uint32_t c[3] = {a0, a1, a2};
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t x = c[k], y = c[(k + 1) % 3];
+      existing.insert(edge_key(std::min(x, y), std::max(x, y)));
+    }
+  };
+  for (const Triangle& t : a.triangles) add_edges(t[0], t[1], t[2]);
+  for (const match::Tri& t : b_tris_)
+    if ((t[0] & t[1] & t[2] & kReusedBit) == 0) {
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t x = t[size_t(k)], y = t[size_t((k + 1) % 3)];
+        if ((x & y) & kReusedBit) {
+          const uint32_t u = x & ~kReusedBit, w = y & ~kReusedBit;
+          existing.insert(edge_key(std::min(u, w), std::max(u, w)));
+        }
+      }
+    }
   // Trace cycles (every vertex has as many gap edges in as out, so each walk closes); at a
   // vertex with several ways on, alternate kinds (a reused edge is followed by a remainder edge
   // and vice versa), which separates the polygons meeting there.
@@ -718,7 +748,10 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
         if (!next) return fail("gap edges unbalanced");
         e = next;
       }
-      if (cycle.size() >= 3) clip_ears(cycle, a_pos, seam_);
+      if (cycle.size() >= 3 && !clip_ears(cycle, a_pos, existing, seam_)) {
+        for (uint32_t v : cycle) bad.push_back(v);
+        return fail("a gap polygon has no ear to cut");
+      }
     }
   }
   for (match::Tri& t : seam_)
