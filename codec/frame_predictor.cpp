@@ -176,7 +176,7 @@ class Planner {
   StatusOr<DecodedFrame> decode_reuse() const;
   Status cover(const DecodedFrame& reused);
   bool clean_remainder();
-  // Pairs and zips the loops; on failure fills `bad` with reused canonical vertices to drop.
+  // Builds the seam (snap and fill); on failure fills `bad` with reused vertices to drop.
   bool zip(const DecodedFrame& reused, std::vector<uint32_t>& bad);
   StatusOr<std::vector<uint8_t>> encode_remainder(const DecodedFrame& reused);
   bool fail(const char* why) {
@@ -218,7 +218,6 @@ constexpr uint32_t kReusedBit = 0x80000000u;  // a seam corner that is a reused 
 // tessellation of the same surface, and the two differ between their vertices by the sum of
 // their chord errors even where every vertex lies on the other surface.
 constexpr double kCoverFactor = 2.0;
-constexpr size_t kMaxFanLoop = 16;  // reused holes up to this many vertices are fanned shut
 
 Status Planner::prepare() {
   R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
