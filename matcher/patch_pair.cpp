@@ -34,39 +34,6 @@ class Lap {
   double last_;
 };
 
-// Closest point on the target patch: triangles around the k nearest target vertices.
-class ClosestPoint {
- public:
-  explicit ClosestPoint(const Surface& s)
-      : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)),
-        vt_(vertex_triangles(s)) {
-    tree_.buildIndex();
-  }
-  SurfacePoint query(const Vec3& p) const {
-    constexpr size_t kK = 8;
-    uint32_t idx[kK];
-    double d2[kK];
-    const size_t n = tree_.knnSearch(p.data(), kK, idx, d2);
-    SurfacePoint best;
-    double best_d = HUGE_VAL;
-    for (size_t i = 0; i < n; ++i)
-      for (uint32_t t : vt_.of(idx[i])) {
-        const TriangleProjection w =
-            project_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
-        const SurfacePoint sp{t, w.u, w.v};
-        const double d = (s_.point(sp) - p).squaredNorm();
-        if (d < best_d) best_d = d, best = sp;
-      }
-    return best;
-  }
-
- private:
-  const Surface& s_;
-  PointCloud cloud_;
-  PointKdTree tree_;
-  Adjacency vt_;
-};
-
 Surface transformed(const Surface& s, const RigidTransform& x) {
   Surface out = s;
   for (Vec3& p : out.positions) p = x.apply(p);
@@ -91,7 +58,7 @@ double uv_extent(std::span<const Vec2> uv) {
 // then follow the Laplacian. The least-folded result is kept; validation judges it.
 StatusOr<AlignResult> align_source(const PatchPair& pair, const PairOptions& options,
                                    int& anchor_stride) {
-  const ClosestPoint closest(pair.target.mesh);
+  const NearbyClosestPoint closest(pair.target.mesh);
   const std::vector<uint32_t>& boundary = pair.source_param.boundary;
   std::vector<Vec2> targets;
   targets.reserve(boundary.size());

@@ -13,38 +13,6 @@ namespace mc::match {
 
 namespace {
 
-// Closest point on a patch surface: the triangles around its nearest vertices.
-class ClosestOnPatch {
- public:
-  explicit ClosestOnPatch(const Surface& s)
-      : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)),
-        vt_(vertex_triangles(s)) {
-    tree_.buildIndex();
-  }
-  SurfacePoint query(const Vec3& p) const {
-    constexpr size_t kK = 8;
-    uint32_t idx[kK];
-    double d2[kK];
-    const size_t n = tree_.knnSearch(p.data(), kK, idx, d2);
-    SurfacePoint best;
-    double best_d = HUGE_VAL;
-    for (size_t i = 0; i < n; ++i)
-      for (uint32_t t : vt_.of(idx[i])) {
-        const TriangleProjection w = project_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
-        const SurfacePoint sp{t, w.u, w.v};
-        const double d = (s_.point(sp) - p).squaredNorm();
-        if (d < best_d) best_d = d, best = sp;
-      }
-    return best;
-  }
-
- private:
-  const Surface& s_;
-  PointCloud cloud_;
-  PointKdTree tree_;
-  Adjacency vt_;
-};
-
 double uv_extent(std::span<const Vec2> uv) {
   Vec2 lo = Vec2::Constant(HUGE_VAL), hi = -lo;
   for (const Vec2& p : uv) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -109,7 +77,7 @@ StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
   }
   const std::vector<Vec2> laplacian_uv = pair.aligned.uv;
   if (sync.project_interior) {
-    const ClosestOnPatch closest(pair.target.mesh);
+    const NearbyClosestPoint closest(pair.target.mesh);
     std::vector<Vec2> uv(n);
     for (uint32_t v = 0; v < n; ++v) {
       if (is_shared[v]) {
@@ -128,7 +96,7 @@ StatusOr<SyncReport> sync_impl(PatchPair& pair, const SharedImages& shared,
       // The shared anchors folded the projection next to them: spread their displacement over
       // the patch with the Laplacian deformation, the projection (shared vertices at their own
       // closest points) as the rest shape.
-      const ClosestOnPatch& c = closest;
+      const NearbyClosestPoint& c = closest;
       std::vector<Vec2> rest = uv, targets(boundary.size());
       for (uint32_t v = 0; v < n; ++v)
         if (is_shared[v]) {

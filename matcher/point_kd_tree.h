@@ -5,6 +5,7 @@
 
 #include <nanoflann.hpp>
 
+#include <cmath>
 #include <vector>
 
 #include "matcher/surface.h"
@@ -25,5 +26,39 @@ struct PointCloud {
 using PointKdTree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud>,
                                         PointCloud, 3, uint32_t>;
+
+// Closest point on a small surface (a patch): the triangles around its 8 nearest vertices
+// (exact for reasonably shaped meshes; matcher/closest_point.h is the exact AABB search).
+class NearbyClosestPoint {
+ public:
+  explicit NearbyClosestPoint(const Surface& s)
+      : s_(s), cloud_{&s.positions}, tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(10)),
+        vt_(vertex_triangles(s)) {
+    tree_.buildIndex();
+  }
+  SurfacePoint query(const Vec3& p) const {
+    constexpr size_t kK = 8;
+    uint32_t idx[kK];
+    double d2[kK];
+    const size_t n = tree_.knnSearch(p.data(), kK, idx, d2);
+    SurfacePoint best;
+    double best_d = HUGE_VAL;
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t t : vt_.of(idx[i])) {
+        const TriangleProjection w =
+            project_on_triangle(p, s_.corner(t, 0), s_.corner(t, 1), s_.corner(t, 2));
+        const SurfacePoint sp{t, w.u, w.v};
+        const double d = (s_.point(sp) - p).squaredNorm();
+        if (d < best_d) best_d = d, best = sp;
+      }
+    return best;
+  }
+
+ private:
+  const Surface& s_;
+  PointCloud cloud_;
+  PointKdTree tree_;
+  Adjacency vt_;
+};
 
 }  // namespace mc::match
