@@ -3,15 +3,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
 
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <nlohmann/json.hpp>
 
 #include "codec/keyframe_codec.h"
 #include "matcher/closest_point.h"
+#include "matcher/icp.h"
 #include "matcher/point_kd_tree.h"
 #include "matcher/surface_distance.h"
 #include "matcher/union_find.h"
@@ -121,40 +125,39 @@ bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uin
   return true;
 }
 
-// One accepted patch of the matcher, with the map from parent source vertices to their
-// images on the new frame.
+// A set of reference triangles that moves rigidly, and where each of its vertices lands on
+// the new frame. Two sources fill it: the matcher's accepted patches (images through their
+// bijective maps) and whole reference components aligned by ICP (images: closest points).
 struct PatchInfo {
-  const match::MatchedPatch* patch = nullptr;
-  std::unordered_map<uint32_t, uint32_t> local;  // parent source vertex -> local vertex
-  std::vector<uint32_t> corner_triangle;          // local vertex -> a local triangle
-  std::vector<uint8_t> corner_index;              // ... and its corner there
-
-  std::optional<Vec3> image(uint32_t parent_vertex) const {
-    auto it = local.find(parent_vertex);
-    if (it == local.end() || !patch->pair.map) return std::nullopt;
-    const uint32_t lv = it->second;
-    match::SurfacePoint sp{corner_triangle[lv], 0.0, 0.0};
-    if (corner_index[lv] == 1) sp.u = 1.0;
-    if (corner_index[lv] == 2) sp.v = 1.0;
-    auto t = patch->pair.map->to_target(sp);
-    if (!t) return std::nullopt;
-    return patch->pair.target.mesh.point(*t);
-  }
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Vec3 translation = Vec3::Zero();
+  std::vector<uint32_t> source_triangles;
+  std::function<std::optional<Vec3>(uint32_t reference_vertex)> image;
 };
 
 PatchInfo make_patch_info(const match::MatchedPatch& p) {
   PatchInfo info;
-  info.patch = &p;
+  info.rotation = p.rotation;
+  info.translation = p.translation;
+  info.source_triangles = p.source_triangles;
   const auto& src = p.pair.source;
-  info.local.reserve(src.vertex_ids.size());
-  for (uint32_t l = 0; l < src.vertex_ids.size(); ++l) info.local.emplace(src.vertex_ids[l], l);
-  info.corner_triangle.assign(src.mesh.vertex_count(), 0);
-  info.corner_index.assign(src.mesh.vertex_count(), 0);
+  std::unordered_map<uint32_t, uint32_t> local;  // parent source vertex -> local vertex
+  local.reserve(src.vertex_ids.size());
+  for (uint32_t l = 0; l < src.vertex_ids.size(); ++l) local.emplace(src.vertex_ids[l], l);
+  // Each local vertex addressed as a corner of one local triangle.
+  std::vector<match::SurfacePoint> corner(src.mesh.vertex_count());
   for (uint32_t t = uint32_t(src.mesh.triangle_count()); t-- > 0;)
-    for (int k = 0; k < 3; ++k) {
-      info.corner_triangle[src.mesh.triangles[t][size_t(k)]] = t;
-      info.corner_index[src.mesh.triangles[t][size_t(k)]] = uint8_t(k);
-    }
+    for (int k = 0; k < 3; ++k)
+      corner[src.mesh.triangles[t][size_t(k)]] = {t, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0};
+  const match::MatchedPatch* patch = &p;
+  info.image = [patch, local = std::move(local),
+                corner = std::move(corner)](uint32_t v) -> std::optional<Vec3> {
+    auto it = local.find(v);
+    if (it == local.end() || !patch->pair.map) return std::nullopt;
+    auto t = patch->pair.map->to_target(corner[it->second]);
+    if (!t) return std::nullopt;
+    return patch->pair.target.mesh.point(*t);
+  };
   return info;
 }
 
@@ -168,6 +171,10 @@ class Planner {
 
  private:
   Status prepare();
+  std::vector<PatchInfo> component_patches() const;
+  // Plans a predicted frame from patches_ (labels, placement, cover, seam, checks).
+  StatusOr<std::optional<PredictedFrame>> plan();
+  void reset_plan();
   void initial_labels();
   bool clean_reuse();                // topology of the reused region; true if it changed
   bool clean_reuse_once();
@@ -187,6 +194,7 @@ class Planner {
   size_t t_irregular_edge_vertices_ = 0;  // of the new frame itself
   std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
   void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
+  StatusOr<std::vector<uint32_t>> far_reused_vertices(const DecodedFrame& decoded) const;
 
   const DecodedFrame& ref_;
   const Mesh& frame_;
@@ -204,6 +212,7 @@ class Planner {
   double step_ = 0, tol_ = 0, diag_ = 0;
   match::MatchResult match_;
   std::vector<PatchInfo> patches_;
+  std::vector<uint8_t> needs_fit_;  // per reused vertex: beyond the tolerance without residual
 
   PredictedFrame plan_;
   ReuseLayout layout_;
@@ -218,6 +227,12 @@ constexpr uint32_t kReusedBit = 0x80000000u;  // a seam corner that is a reused 
 // tessellation of the same surface, and the two differ between their vertices by the sum of
 // their chord errors even where every vertex lies on the other surface.
 constexpr double kCoverFactor = 2.0;
+// The decoded plan's Hausdorff distance is measured on kCheckSamples area-weighted samples
+// besides the vertices, which can miss the farthest point: with 20000 samples and no margin,
+// mcbench's own 10000 samples found up to 1.11x the checked maximum (rigid corpus). A plan
+// must stay under this fraction of the bound.
+constexpr uint32_t kCheckSamples = 60000;
+constexpr double kSampledMargin = 0.97;
 
 Status Planner::prepare() {
   R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
@@ -243,8 +258,7 @@ Status Planner::prepare() {
 void Planner::initial_labels() {
   plan_.labels.assign(R_.triangle_count(), 0);
   plan_.patches.clear();
-  for (const PatchInfo& info : patches_) {
-    const match::MatchedPatch& p = *info.patch;
+  for (const PatchInfo& p : patches_) {
     std::array<double, 9> rot;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) rot[size_t(3 * r + c)] = p.rotation(r, c);
@@ -332,20 +346,21 @@ Status Planner::place_vertices(bool* changed) {
   std::vector<std::optional<Vec3>> image(n);
   std::vector<int32_t> qn(n);
   std::vector<std::array<int32_t, 3>> qv(n);
-  std::vector<uint8_t> fail_n(n), fail_v(n);
-  std::vector<Vec3d> pos_n(n), pos_v(n);
+  std::vector<uint8_t> fail_0(n), fail_n(n), fail_v(n);
+  std::vector<Vec3d> moved_at(n), pos_n(n), pos_v(n);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t v = layout_.vertices[i];
     const uint32_t k = layout_.owner[i];
     image[i] = patches_[k].image(v);
     if (!image[i]) {
-      fail_n[i] = fail_v[i] = 1;
+      fail_0[i] = fail_n[i] = fail_v[i] = 1;
       continue;
     }
     const RigidMotion& m = motions[k];
     const Vec3d moved = m.apply({double(ref_.mesh.positions[v][0]),
                                  double(ref_.mesh.positions[v][1]),
                                  double(ref_.mesh.positions[v][2])});
+    moved_at[i] = moved;
     const Vec3 d = *image[i] - to_eigen(moved);
     const Vec3d nr = m.rotate(normals_[v]);
     const double s = d.dot(to_eigen(nr));
@@ -355,36 +370,46 @@ Status Planner::place_vertices(bool* changed) {
       qv[i][size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
       pos_v[i][size_t(a)] = moved[size_t(a)] + double(qv[i][size_t(a)]) * step_;
     }
+    fail_0[i] = t_finder_->closest(as_float(moved)).distance > tol_;
     fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
     fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
   }
   // Per patch mode.
   const size_t np = plan_.patches.size();
-  std::vector<uint64_t> count(np), failing_n(np), nonzero(np);
+  std::vector<uint64_t> count(np), failing_0(np), failing_n(np), nonzero(np);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t k = layout_.owner[i];
     ++count[k];
+    failing_0[k] += fail_0[i];
     failing_n[k] += fail_n[i];
     nonzero[k] += qn[i] != 0;
   }
+  // No residuals where the rigid motion alone keeps every vertex within the tolerance (the
+  // issue's "skippable per patch"): residuals would buy error below the bound for bits.
   for (size_t k = 0; k < np; ++k) {
     if (count[k] == 0) continue;
     ResidualMode mode = ResidualMode::kNormal;
-    if (failing_n[k] * 50 > count[k]) mode = ResidualMode::kVector;
-    else if (nonzero[k] == 0) mode = ResidualMode::kNone;
+    if (nonzero[k] == 0 || failing_0[k] * 10 <= count[k]) mode = ResidualMode::kNone;
+    else if (failing_n[k] * 50 > count[k]) mode = ResidualMode::kVector;
     plan_.patches[k].mode = mode;
   }
   plan_.residuals.clear();
+  needs_fit_.assign(n, 0);
   std::vector<uint32_t> bad;
   std::vector<Vec3d> decoded(n);
   for (size_t i = 0; i < n; ++i) {
     const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
+    // A vertex of a patch without residuals that the rigid motion leaves beyond the
+    // tolerance is fitted (it gets one if it can be brought within it along its normal).
     const bool fails = mode == ResidualMode::kVector ? fail_v[i] : fail_n[i];
+    needs_fit_[i] = mode == ResidualMode::kNone && fail_0[i];
     if (fails) bad.push_back(layout_.vertices[i]);
     if (mode == ResidualMode::kNormal) plan_.residuals.push_back(qn[i]);
     if (mode == ResidualMode::kVector)
       for (int a = 0; a < 3; ++a) plan_.residuals.push_back(qv[i][size_t(a)]);
-    decoded[i] = mode == ResidualMode::kVector ? pos_v[i] : pos_n[i];
+    decoded[i] = mode == ResidualMode::kVector ? pos_v[i]
+                 : mode == ResidualMode::kNone ? moved_at[i]
+                                               : pos_n[i];
   }
   // Folds: a reused triangle whose decoded normal turns away from its moved reference normal.
   std::vector<uint32_t> folded;
@@ -407,85 +432,207 @@ Status Planner::place_vertices(bool* changed) {
   return Status();
 }
 
-// Vertices placed on the new surface still leave the reused triangles' chords below it on
-// convex parts and above it on concave ones, by up to the sagitta h^2 kappa / 8, so the two
-// tessellations differ by about twice that between their vertices. A few Jacobi sweeps of the
-// linear least-squares problem min sum_t (d_t - sum_v w_tv c_v ds_v)^2 + lambda |ds|^2 over the
-// normal residuals (d_t: signed distance of new vertex t from its closest reused triangle,
-// w_tv: barycentric weight of corner v there, c_v: cosine between the corner's residual
-// direction and the triangle normal) move the reused surface through the new vertices in the
-// least-squares sense, as surface fitting does (e.g. Hoppe et al., "Mesh optimization",
-// SIGGRAPH 1993, the vertex-position step). Vertices that would move beyond the tolerance
-// from the new surface keep their placement.
+// Fitting the reused surface to the new frame. The reused region is another tessellation of
+// (nearly) the same surface: even with every vertex on the new surface, the reused chords lie
+// below it on convex parts and above it on concave ones, by up to the sagitta h^2 kappa / 8,
+// so the two tessellations differ by about twice that (on the corpus: a frame copied onto the
+// next is 1.3-1.8e-3 of the diagonal away from it at worst, 2.2e-4 RMS). A few Gauss-Newton
+// steps of the linear least-squares problem
+//
+//   min  sum_rows (r - J ds)^2 + lambda |ds|^2 + mu sum_edges (ds_i - ds_j)^2
+//
+// over the normal offsets ds of the free vertices move the reused surface onto the new one in
+// the least-squares sense, as surface fitting does (Hoppe et al., "Mesh optimization",
+// SIGGRAPH 1993, the vertex-position step). Rows are two-sided, as the Hausdorff distance is:
+// each new-frame vertex and triangle centroid against its closest reused triangle (J:
+// barycentric weight times the cosine between the corner's offset direction and the triangle
+// normal), and each reused vertex and triangle centroid against its closest new-frame
+// triangle. (Measured on static 0-3: without the reused centroids the sampled distance from
+// the decoded frame stayed 1.1-1.6e-3; Phong-projected targets, Boubekeur & Alexa 2008, and
+// reweighting towards the largest rows did not help.) Free are the vertices of patches coded along
+// normals and, in patches that need no residuals, the two rings around the places where the
+// two surfaces are more than 0.6 x the bound apart: elsewhere the residuals stay zero, which
+// costs almost nothing after zstd. A patch with a nonzero offset is then coded along normals.
+// Offsets that would take a vertex beyond the tolerance from the new surface are not taken.
 Status Planner::fit_offsets(int iterations) {
   const size_t n = layout_.vertices.size();
   if (n == 0 || iterations <= 0) return Status();
-  std::vector<uint32_t> first(n, kNone);
-  size_t at = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
-    if (mode == ResidualMode::kNormal) first[i] = uint32_t(at);
-    at += size_t(residual_count(mode));
-  }
   std::vector<RigidMotion> motions;
   for (const PatchMotion& p : plan_.patches) motions.push_back(dequantize_motion(p, step_));
+  // Current placement: offsets along the moved normal (kNone: 0); vector-coded vertices fixed.
   std::vector<Vec3> moved(n), dir(n);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t v = layout_.vertices[i];
-    const RigidMotion& m = motions[layout_.owner[i]];
-    moved[i] = to_eigen(m.apply({double(ref_.mesh.positions[v][0]),
-                                 double(ref_.mesh.positions[v][1]),
-                                 double(ref_.mesh.positions[v][2])}));
-    dir[i] = to_eigen(m.rotate(normals_[v]));
-  }
   std::vector<double> offset(n, 0.0);
-  for (size_t i = 0; i < n; ++i)
-    if (first[i] != kNone) offset[i] = double(plan_.residuals[first[i]]) * step_;
+  std::vector<uint8_t> vector_coded(n, 0), normal_coded(n, 0);
+  {
+    size_t at = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t v = layout_.vertices[i];
+      const RigidMotion& m = motions[layout_.owner[i]];
+      moved[i] = to_eigen(m.apply({double(ref_.mesh.positions[v][0]),
+                                   double(ref_.mesh.positions[v][1]),
+                                   double(ref_.mesh.positions[v][2])}));
+      dir[i] = to_eigen(m.rotate(normals_[v]));
+      const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
+      if (mode == ResidualMode::kNormal) {
+        normal_coded[i] = 1;
+        offset[i] = double(plan_.residuals[at]) * step_;
+      } else if (mode == ResidualMode::kVector) {
+        vector_coded[i] = 1;
+        for (int a = 0; a < 3; ++a) moved[i][a] += double(plan_.residuals[at + size_t(a)]) * step_;
+      }
+      at += size_t(residual_count(mode));
+    }
+  }
   std::vector<match::Tri> tris;
   for (uint32_t f = 0; f < plan_.labels.size(); ++f)
     if (plan_.labels[f]) {
       const match::Tri& t = R_.triangles[f];
       tris.push_back({layout_.slot[t[0]], layout_.slot[t[1]], layout_.slot[t[2]]});
     }
-  const double lambda = 0.05;
+  Surface A;
+  A.positions.resize(n);
+  A.triangles = tris;
+  const match::Adjacency a_nb = match::vertex_neighbours(A);
+  const double trigger = 0.6 * options_.max_error * diag_;
+  const double lambda = 0.05, mu = 0.1;
+  struct Row {
+    std::array<uint32_t, 3> v;
+    std::array<double, 3> j;
+    double r;
+  };
+  std::vector<uint8_t> free(n, 0);
+  for (size_t i = 0; i < n; ++i) free[i] = normal_coded[i] || needs_fit_[i];
   for (int it = 0; it < iterations; ++it) {
-    Surface A;
-    A.positions.resize(n);
     for (size_t i = 0; i < n; ++i) A.positions[i] = moved[i] + offset[i] * dir[i];
-    A.triangles = tris;
     auto finder = match::ClosestPointFinder::build(A);
     if (!finder.ok()) return Status();  // nothing of positive area to fit
-    std::vector<double> num(n, 0.0), den(n, lambda);
-    for (uint32_t t = 0; t < T_.vertex_count(); ++t) {
-      if (t_irregular_[t]) continue;
-      const Vec3& p = T_.positions[t];
+    std::vector<Row> rows;
+    std::vector<uint32_t> hot;  // reused vertices where the surfaces are too far apart
+    auto against_reused = [&](const Vec3& p) {
       const auto hit = finder->closest(p);
-      if (hit.distance > 3.0 * kCoverFactor * tol_) continue;
+      if (hit.distance > 3.0 * kCoverFactor * tol_) return;  // not over the reused region
       const match::Tri& tri = A.triangles[hit.triangle];
       const Vec3 nt = A.triangle_cross(hit.triangle).normalized();
       const match::TriangleProjection pr = match::project_on_triangle(
           p, A.positions[tri[0]], A.positions[tri[1]], A.positions[tri[2]]);
-      if (pr.feature != 6) continue;  // only points over a triangle's interior
-      const double d = (p - hit.point).dot(nt);
       const double w[3] = {1.0 - pr.u - pr.v, pr.u, pr.v};
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = tri[size_t(k)];
-        const double c = w[k] * dir[v].dot(nt);
-        num[v] += c * d;
-        den[v] += c * c;
+      Row row{tri, {}, (p - hit.point).dot(nt)};
+      for (int k = 0; k < 3; ++k) row.j[size_t(k)] = w[k] * dir[tri[size_t(k)]].dot(nt);
+      if (std::abs(row.r) > trigger) hot.insert(hot.end(), tri.begin(), tri.end());
+      rows.push_back(row);
+    };
+    for (uint32_t t = 0; t < T_.vertex_count(); ++t)
+      if (!t_irregular_[t]) against_reused(T_.positions[t]);
+    for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+      const match::Tri& t = T_.triangles[f];
+      if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
+      against_reused((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+      if (vector_coded[i]) continue;
+      const auto hit = t_finder_->closest(A.positions[i]);
+      const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
+      Row row{{i, i, i}, {dir[i].dot(nt), 0.0, 0.0}, (hit.point - A.positions[i]).dot(nt)};
+      if (std::abs(row.r) > trigger) hot.push_back(i);
+      rows.push_back(row);
+    }
+    for (uint32_t f = 0; f < A.triangle_count(); ++f) {
+      const match::Tri& t = A.triangles[f];
+      if (vector_coded[t[0]] || vector_coded[t[1]] || vector_coded[t[2]]) continue;
+      const Vec3 c = (A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0;
+      const auto hit = t_finder_->closest(c);
+      const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
+      Row row{t, {}, (hit.point - c).dot(nt)};
+      for (int k = 0; k < 3; ++k) row.j[size_t(k)] = dir[t[size_t(k)]].dot(nt) / 3.0;
+      if (std::abs(row.r) > trigger) hot.insert(hot.end(), t.begin(), t.end());
+      rows.push_back(row);
+    }
+    // Two rings around the hot spots become free.
+    for (int ring = 0; ring < 2; ++ring) {
+      std::vector<uint32_t> next;
+      for (uint32_t h : hot) {
+        if (vector_coded[h]) continue;
+        free[h] = 1;
+        for (uint32_t w : a_nb.of(h)) next.push_back(w);
+      }
+      hot = std::move(next);
+    }
+    for (uint32_t h : hot)
+      if (!vector_coded[h]) free[h] = 1;
+    std::vector<uint32_t> unknown(n, kNone);
+    uint32_t m = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (free[i]) unknown[i] = m++;
+    if (m == 0) break;
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m);
+    for (const Row& row : rows) {
+      for (int a = 0; a < 3; ++a) {
+        const uint32_t ua = unknown[row.v[size_t(a)]];
+        if (ua == kNone || row.j[size_t(a)] == 0.0) continue;
+        rhs[ua] += row.j[size_t(a)] * row.r;
+        for (int b = 0; b < 3; ++b) {
+          const uint32_t ub = unknown[row.v[size_t(b)]];
+          if (ub != kNone && row.j[size_t(b)] != 0.0)
+            entries.emplace_back(ua, ub, row.j[size_t(a)] * row.j[size_t(b)]);
+        }
       }
     }
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t ui = unknown[i];
+      if (ui == kNone) continue;
+      entries.emplace_back(ui, ui, lambda);
+      for (uint32_t w : a_nb.of(i)) {
+        // mu (ds_i - ds_w)^2 with a fixed neighbour's ds_w = 0.
+        entries.emplace_back(ui, ui, mu);
+        const uint32_t uw = unknown[w];
+        if (uw != kNone) entries.emplace_back(ui, uw, -mu);
+      }
+    }
+    Eigen::SparseMatrix<double> normal(m, m);
+    normal.setFromTriplets(entries.begin(), entries.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(normal);
+    if (solver.info() != Eigen::Success) break;
+    const Eigen::VectorXd ds = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !ds.allFinite()) break;
     for (size_t i = 0; i < n; ++i)
-      if (first[i] != kNone) offset[i] += 0.8 * num[i] / den[i];
+      if (unknown[i] != kNone) offset[i] += ds[unknown[i]];
   }
+  // Quantize; keep a vertex's previous placement where the new one leaves the tolerance.
+  std::vector<int32_t> q(n, 0);
+  std::vector<uint8_t> any(plan_.patches.size(), 0);
+  {
+    size_t at = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
+      const int32_t previous = mode == ResidualMode::kNormal ? plan_.residuals[at] : 0;
+      at += size_t(residual_count(mode));
+      q[i] = previous;
+      if (vector_coded[i] || !free[i]) continue;
+      const int32_t qi = int32_t(std::clamp(std::lround(offset[i] / step_), -(1l << 30), 1l << 30));
+      Vec3d p;
+      for (int a = 0; a < 3; ++a) p[size_t(a)] = moved[i][a] + double(qi) * step_ * dir[i][a];
+      if (t_finder_->closest(as_float(p)).distance <= kCoverFactor * tol_) q[i] = qi;
+      if (q[i] != 0) any[layout_.owner[i]] = 1;
+    }
+  }
+  std::vector<int32_t> residuals;
+  size_t at = 0;
+  for (size_t k = 0; k < plan_.patches.size(); ++k)
+    if (plan_.patches[k].mode == ResidualMode::kNone && any[k])
+      plan_.patches[k].mode = ResidualMode::kNormal;
   for (size_t i = 0; i < n; ++i) {
-    if (first[i] == kNone) continue;
-    const int32_t q = int32_t(std::clamp(std::lround(offset[i] / step_), -(1l << 30), 1l << 30));
-    Vec3d p;
-    for (int a = 0; a < 3; ++a)
-      p[size_t(a)] = moved[i][a] + double(q) * step_ * dir[i][a];
-    if (t_finder_->closest(as_float(p)).distance <= tol_) plan_.residuals[first[i]] = q;
+    const uint32_t k = layout_.owner[i];
+    const ResidualMode old_mode = vector_coded[i]   ? ResidualMode::kVector
+                                  : normal_coded[i] ? ResidualMode::kNormal
+                                                    : ResidualMode::kNone;
+    const ResidualMode mode = plan_.patches[k].mode;
+    if (mode == ResidualMode::kVector)
+      for (int a = 0; a < 3; ++a) residuals.push_back(plan_.residuals[at + size_t(a)]);
+    if (mode == ResidualMode::kNormal) residuals.push_back(q[i]);
+    at += size_t(residual_count(old_mode));
   }
+  plan_.residuals = std::move(residuals);
   return Status();
 }
 
@@ -622,7 +769,15 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
       if (in_b_[f]) b_tris_.push_back(T_.triangles[f]);
     return true;
   }
-  if (a_next.empty()) return fail("remainder loops but no reused boundary");
+  if (a_next.empty()) {
+    // The remainder's loops lie on a closed reused region (uncovered spots of a component
+    // reused whole): cut the region open under them and plan again.
+    for (const auto& [u, w] : b_next) {
+      const match::Tri& t = a.triangles[a_finder_->closest(T_.positions[u]).triangle];
+      bad.insert(bad.end(), t.begin(), t.end());
+    }
+    return fail("remainder loops on a closed reused region");
+  }
   std::vector<Vec3> a_pos(a.vertex_count());
   for (size_t i = 0; i < a.vertex_count(); ++i) a_pos[i] = to_eigen(a.positions[i]);
   std::vector<uint32_t> a_boundary;
@@ -790,6 +945,40 @@ StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reu
   return encode_labelled_mesh(rem, weld, settings_);
 }
 
+// Reused vertices (canonical indices) of the decoded triangles where the decoded frame and the
+// new frame are more than 0.7 x the bound apart, from either side.
+StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame& decoded) const {
+  const double limit = 0.7 * options_.max_error * diag_;
+  const uint32_t reused_n = uint32_t(layout_.vertices.size());
+  const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
+  std::vector<uint32_t> far;
+  auto add_reused = [&](const match::Tri& t) {
+    for (uint32_t v : t)
+      if (v < reused_n) far.push_back(v);
+  };
+  for (uint32_t f = 0; f < D.triangle_count(); ++f) {
+    const match::Tri& t = D.triangles[f];
+    if (t[0] >= reused_n && t[1] >= reused_n && t[2] >= reused_n) continue;
+    const Vec3 c = (D.positions[t[0]] + D.positions[t[1]] + D.positions[t[2]]) / 3.0;
+    bool is_far = t_finder_->closest(c).distance > limit;
+    for (uint32_t v : t) is_far = is_far || t_finder_->closest(D.positions[v]).distance > limit;
+    if (is_far) add_reused(t);
+  }
+  MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
+  auto check = [&](const Vec3& p) {
+    const auto hit = d_finder.closest(p);
+    if (hit.distance > limit) add_reused(D.triangles[hit.triangle]);
+  };
+  for (uint32_t v = 0; v < T_.vertex_count(); ++v) check(T_.positions[v]);
+  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+    const match::Tri& t = T_.triangles[f];
+    check((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+  }
+  std::sort(far.begin(), far.end());
+  far.erase(std::unique(far.begin(), far.end()), far.end());
+  return far;
+}
+
 void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_components) {
   std::vector<uint32_t> ref_vertices;
   for (uint32_t c : canonical) ref_vertices.push_back(layout_.vertices[c]);
@@ -816,18 +1005,124 @@ void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_compon
       if (plan_.labels[t]) plan_.labels[t] = 0, ++stats_.dropped_seam;
 }
 
+// Whole connected components of the reference, each aligned rigidly to the new frame by
+// point-to-plane ICP from the identity (thesis Algorithm 3, eq. 4.2; matcher/icp.h). A
+// component's vertices land at the closest points of the new frame to their moved positions,
+// unless the surface there faces the other way. Consecutive frames of a cache mostly move a
+// little: a component that moved (nearly) rigidly is then reused whole, with no seam at all.
+std::vector<PatchInfo> Planner::component_patches() const {
+  match::UnionFind uf(R_.triangle_count());
+  for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
+    const auto tris = r_vt_.of(v);
+    for (size_t k = 1; k < tris.size(); ++k) uf.unite(tris[0], tris[k]);
+  }
+  std::map<uint32_t, std::vector<uint32_t>> components;  // root -> triangles, ascending
+  for (uint32_t f = 0; f < R_.triangle_count(); ++f) components[uf.find(f)].push_back(f);
+  std::vector<PatchInfo> out;
+  match::IcpOptions icp;
+  icp.max_source_points = 2000;
+  for (auto& [root, tris] : components) {
+    if (tris.size() < options_.min_component_triangles) continue;
+    Surface part;
+    std::unordered_map<uint32_t, uint32_t> local;
+    for (uint32_t f : tris) {
+      match::Tri t;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = R_.triangles[f][size_t(k)];
+        auto [it, inserted] = local.emplace(v, uint32_t(part.positions.size()));
+        if (inserted) part.positions.push_back(R_.positions[v]);
+        t[size_t(k)] = it->second;
+      }
+      part.triangles.push_back(t);
+    }
+    auto fit = match::icp_align(part, T_, match::RigidTransform(), icp);
+    if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
+    PatchInfo info;
+    info.rotation = fit->transform.rotation;
+    info.translation = fit->transform.translation;
+    info.source_triangles = std::move(tris);
+    info.image = [this, m = fit->transform](uint32_t v) -> std::optional<Vec3> {
+      const Vec3 moved = m.apply(R_.positions[v]);
+      const auto hit = t_finder_->closest(moved);
+      if (!(T_.triangle_cross(hit.triangle).dot(m.rotation * to_eigen(normals_[v])) > 0))
+        return std::nullopt;
+      return hit.point;
+    };
+    out.push_back(std::move(info));
+  }
+  return out;
+}
+
+void Planner::reset_plan() {
+  plan_ = PredictedFrame();
+  layout_ = ReuseLayout();
+  in_b_.clear();
+  seam_.clear();
+  snap_.clear();
+  b_tris_.clear();
+  a_finder_.reset();
+  seam_failure_.clear();
+}
+
+// Component reuse first; where it leaves a remainder, the matcher's patches too, and the
+// smaller payload wins.
 StatusOr<std::optional<PredictedFrame>> Planner::run() {
   MC_RETURN_IF_ERROR(prepare());
+  std::optional<PredictedFrame> best;
+  size_t best_bytes = SIZE_MAX;
+  PredictorStats best_stats = stats_;
+  auto consider = [&](std::optional<PredictedFrame> candidate, const char* source) -> Status {
+    stats_.source = source;
+    if (!candidate) return Status();
+    MC_ASSIGN_OR_RETURN(auto bytes, serialize_predicted_frame(*candidate, ref_.mesh));
+    if (bytes.size() < best_bytes) {
+      best_bytes = bytes.size();
+      best = std::move(candidate);
+      best_stats = stats_;
+    }
+    return Status();
+  };
+  const PredictorStats fresh = stats_;
+  if (options_.component_reuse) {
+    const auto start = std::chrono::steady_clock::now();
+    patches_ = component_patches();
+    stats_.match_seconds = seconds_since(start);
+    stats_.matched_patches = uint32_t(patches_.size());
+    MC_ASSIGN_OR_RETURN(auto candidate, plan());
+    const bool complete = candidate && candidate->remainder.empty();
+    MC_RETURN_IF_ERROR(consider(std::move(candidate), "components"));
+    if (complete || !options_.matcher_reuse) {
+      if (!best) best_stats = stats_;
+      stats_ = best_stats;
+      return best;
+    }
+  }
+  const PredictorStats after_components = stats_;
+  stats_ = fresh;
+  reset_plan();
   auto start = std::chrono::steady_clock::now();
   MC_ASSIGN_OR_RETURN(match_, match::match_meshes(R_, T_, options_.match));
   stats_.match_seconds = seconds_since(start);
-  start = std::chrono::steady_clock::now();
   stats_.matched_patches = uint32_t(match_.patches.size());
-  if (match_.patches.empty()) {
-    stats_.failure = "the matcher found no patch";
+  patches_.clear();
+  for (const match::MatchedPatch& p : match_.patches) patches_.push_back(make_patch_info(p));
+  MC_ASSIGN_OR_RETURN(auto candidate, plan());
+  MC_RETURN_IF_ERROR(consider(std::move(candidate), "matcher"));
+  if (!best) {
+    // Neither planned: report the matcher's failure (the components' when only they ran).
+    best_stats = stats_;
+    if (best_stats.failure.empty()) best_stats.failure = after_components.failure;
+  }
+  stats_ = best_stats;
+  return best;
+}
+
+StatusOr<std::optional<PredictedFrame>> Planner::plan() {
+  const auto start = std::chrono::steady_clock::now();
+  if (patches_.empty()) {
+    stats_.failure = "no patch to reuse";
     return std::optional<PredictedFrame>();
   }
-  for (const match::MatchedPatch& p : match_.patches) patches_.push_back(make_patch_info(p));
   initial_labels();
   for (uint32_t l : plan_.labels) stats_.matched_triangles += l != 0;
   for (int round = 0; round < options_.max_rounds; ++round) {
@@ -857,7 +1152,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
                         decode_predicted_frame(bytes, ref_, settings_.quantization_bits,
                                                uint64_t(1) << 28));
     match::SamplingOptions sampling;
-    sampling.samples = 20000;
+    sampling.samples = kCheckSamples;
     MC_ASSIGN_OR_RETURN(
         match::SurfaceDistance dist,
         match::surface_distance(T_, match::surface_from_arrays(decoded.mesh.positions,
@@ -883,7 +1178,17 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
       continue;
     }
     stats_.hausdorff_rel = dist.hausdorff / diag_;
-    if (stats_.hausdorff_rel > options_.max_error) {
+    if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
+      // Drop the reuse where the two surfaces are far apart (the remainder takes it) and plan
+      // again; the last round gives up.
+      if (round + 1 < options_.max_rounds) {
+        MC_ASSIGN_OR_RETURN(std::vector<uint32_t> far, far_reused_vertices(decoded));
+        if (!far.empty()) {
+          seam_failure_ = "decoded Hausdorff distance above --max-error";
+          drop_around(far, false);
+          continue;
+        }
+      }
       stats_.failure = "decoded Hausdorff distance above --max-error";
       stats_.plan_seconds = seconds_since(start);
       return std::optional<PredictedFrame>();
@@ -923,6 +1228,8 @@ std::string MatcherPredictor::settings_json() const {
   j["max_error"] = options_.max_error;
   j["seeding"] = options_.match.seeding == match::Seeding::kIdentity ? "identity" : "descriptors";
   j["max_error_rel_match"] = options_.match.max_error_rel;
+  j["patches"] = !options_.matcher_reuse ? "components"
+                 : options_.component_reuse ? "auto" : "matcher";
   return j.dump();
 }
 

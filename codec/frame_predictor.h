@@ -43,8 +43,13 @@ struct PredictorOptions {
   double max_error = 1e-3;
   match::MatchOptions match;  // seeding defaults to kIdentity (consecutive frames)
   uint32_t min_component_triangles = 32;  // smaller reused components are not worth a seam
-  int fit_iterations = 3;  // least-squares sweeps fitting reused vertices to the new frame
+  int fit_iterations = 4;  // Gauss-Newton steps fitting reused vertices to the new frame
   int max_rounds = 6;                    // plans tried (the last drops whole components)
+  // Patch sources. Components: each connected component of the reference, aligned whole by
+  // ICP from the identity (the small-motion fast path). Matcher: match_meshes' patches, tried
+  // when component reuse leaves a remainder; the smaller payload wins.
+  bool component_reuse = true;
+  bool matcher_reuse = true;
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
 
@@ -64,6 +69,8 @@ struct PredictorStats {
   double hausdorff_rel = 0.0;  // of the decoded predicted frame (when one was planned)
   double match_seconds = 0.0, plan_seconds = 0.0;
   std::string failure;  // why nothing is predicted ("" when a plan was made)
+  std::string source;   // the patches of the plan (or of the last attempt): "components"
+                        // or "matcher"
 };
 
 class MatcherPredictor : public FramePredictor {

@@ -33,6 +33,7 @@ struct Options {
   uint32_t gop = 30;
   double max_error = PredictorOptions().max_error;
   std::string seeding = "identity";
+  std::string patches = "auto";
   bool errors = true;
   double fps = 0.0;
   bool quiet = false;
@@ -121,6 +122,10 @@ Status run(const Options& o) {
   if (o.seeding == "identity") po.match.seeding = match::Seeding::kIdentity;
   else if (o.seeding == "descriptors") po.match.seeding = match::Seeding::kDescriptors;
   else return invalid_argument("--seeding must be identity or descriptors");
+  if (o.patches != "auto" && o.patches != "components" && o.patches != "matcher")
+    return invalid_argument("--patches must be auto, components or matcher");
+  po.component_reuse = o.patches != "matcher";
+  po.matcher_reuse = o.patches != "components";
   MatcherPredictor predictor(po);
   if (!o.intra) eo.predictor = &predictor;
   if (o.fps < 0) return invalid_argument("--fps must be positive");
@@ -175,7 +180,8 @@ Status run(const Options& o) {
     frame["predicted_bytes"] = stats.predicted_bytes;
     if (!key || stats.predicted_bytes > 0) {
       const PredictorStats& ps = predictor.last_stats();
-      frame["predictor"] = {{"matched_patches", ps.matched_patches},
+      frame["predictor"] = {{"source", ps.source},
+                            {"matched_patches", ps.matched_patches},
                             {"dropped_vertices", ps.dropped_vertices},
                             {"matched_triangles", ps.matched_triangles},
                             {"dropped_folds", ps.dropped_folds},
@@ -265,6 +271,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seeding", o.seeding,
                  "patch seeds: identity (consecutive frames, fast) or descriptors (thesis ch. 3)")
+      ->capture_default_str();
+  app.add_option("--patches", o.patches,
+                 "patch sources: components (whole components by ICP), matcher (global "
+                 "matching, ch. 4-5) or auto (components, then the matcher where they leave a "
+                 "remainder)")
       ->capture_default_str();
   app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");

@@ -57,11 +57,15 @@ Encoded encode(const std::vector<Mesh>& frames, double max_error) {
   return out;
 }
 
+// Another sample set than the encoder's own check (60000 samples, seed 1).
 double hausdorff_rel(const Mesh& original, const Mesh& decoded) {
+  match::SamplingOptions sampling;
+  sampling.samples = 50000;
+  sampling.seed = 7;
   auto d = match::surface_distance(
       match::surface_from_arrays(original.positions, original.triangles),
       match::surface_from_arrays(decoded.positions, decoded.triangles),
-      bounding_box(original).diagonal());
+      bounding_box(original).diagonal(), sampling);
   EXPECT_TRUE(d.ok());
   return d->hausdorff / bounding_box(original).diagonal();
 }
@@ -70,30 +74,45 @@ class PredictedStatic : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     frames_ = new std::vector<Mesh>(corpus_frames(corpus::Kind::kStatic, 5));
-    // 3e-3 lets this coarse (3k-vertex) sequence predict; at the default 1e-3 the reused
-    // tessellation differs from each new one by more than the bound (spec/FORMAT.md notes).
+    // The default bound. A copy of the reference is up to 1.3-1.8e-3 of the diagonal from
+    // each new frame (another tessellation); the fitted normal residuals bring it under.
     encoded_ = new Encoded(encode(*frames_, kMaxError));
   }
   static void TearDownTestSuite() {
     delete frames_;
     delete encoded_;
   }
-  static constexpr double kMaxError = 3e-3;
+  static inline const double kMaxError = PredictorOptions().max_error;
   static std::vector<Mesh>* frames_;
   static Encoded* encoded_;
 };
 std::vector<Mesh>* PredictedStatic::frames_ = nullptr;
 Encoded* PredictedStatic::encoded_ = nullptr;
 
+// A shape that is only re-tessellated is rebuilt from its reference: measured 4 of 4 frames
+// predicted, each 12-17% of its keyframe, 99.6% of the area reused.
 TEST_F(PredictedStatic, PredictsAndSavesBytes) {
   uint32_t predicted = 0;
   for (const FrameStats& s : encoded_->stats)
     if (s.type == fmt::FrameType::kPredicted) {
       ++predicted;
-      EXPECT_LT(s.bytes, s.draco_bytes);
-      EXPECT_GT(s.reused_area_fraction, 0.3);
+      EXPECT_LT(s.bytes * 3, s.draco_bytes) << "frame " << s.index;
+      EXPECT_GT(s.reused_area_fraction, 0.9) << "frame " << s.index;
     }
-  EXPECT_GE(predicted, 1u);  // measured: 1 of 4 (seams fail on the others; spec/FORMAT.md)
+  EXPECT_GE(predicted, 3u);
+}
+
+// Whole components are reused by ICP from the identity: at least one frame needs no remainder
+// and no seam at all, only the one patch's motion and its residuals.
+TEST_F(PredictedStatic, WholeComponentReuseNeedsNoRemainder) {
+  bool whole = false;
+  for (const FrameStats& s : encoded_->stats)
+    if (s.type == fmt::FrameType::kPredicted && s.remainder_bytes == 0) {
+      whole = true;
+      EXPECT_EQ(s.patches, 1u) << "frame " << s.index;
+      EXPECT_EQ(s.decoded_vertices, encoded_->reconstructions[s.index - 1].mesh.vertex_count());
+    }
+  EXPECT_TRUE(whole);
 }
 
 TEST_F(PredictedStatic, DecoderReproducesTheEncodersReconstruction) {
@@ -113,8 +132,7 @@ TEST_F(PredictedStatic, SeamsAreClosedAndTheErrorBoundHolds) {
   for (size_t i = 0; i < frames_->size(); ++i) {
     const Mesh& decoded = encoded_->reconstructions[i].mesh;
     EXPECT_TRUE(test::every_edge_twice(decoded)) << "frame " << i;
-    // The encoder checks the bound on 20000 samples; a denser measure may find a little more.
-    EXPECT_LE(hausdorff_rel((*frames_)[i], decoded), 1.25 * kMaxError) << "frame " << i;
+    EXPECT_LE(hausdorff_rel((*frames_)[i], decoded), kMaxError) << "frame " << i;
   }
 }
 
@@ -190,8 +208,7 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
   const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kBlobs, 3);
   const Encoded e = encode(frames, PredictorOptions().max_error);
   for (size_t i = 0; i < frames.size(); ++i)
-    EXPECT_LE(hausdorff_rel(frames[i], e.reconstructions[i].mesh),
-              1.25 * PredictorOptions().max_error)
+    EXPECT_LE(hausdorff_rel(frames[i], e.reconstructions[i].mesh), PredictorOptions().max_error)
         << "frame " << i;
 }
 
