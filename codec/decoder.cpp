@@ -19,18 +19,23 @@ StatusOr<Decoder> Decoder::open_file(const std::string& path, const DecoderOptio
 }
 
 StatusOr<Mesh> Decoder::decode_frame(uint32_t index) {
-  MC_ASSIGN_OR_RETURN(DecodedFrame frame, decode_frame_state(index));
-  return std::move(frame.mesh);
+  MC_RETURN_IF_ERROR(advance_to(index));
+  return cached_.mesh;
 }
 
 StatusOr<DecodedFrame> Decoder::decode_frame_state(uint32_t index) {
+  MC_RETURN_IF_ERROR(advance_to(index));
+  return cached_;
+}
+
+Status Decoder::advance_to(uint32_t index) {
   if (index >= frame_count())
     return invalid_argument("frame " + std::to_string(index) + " does not exist (stream has " +
                             std::to_string(frame_count()) + " frames)");
   const uint32_t keyframe = reader_->keyframe_at_or_before(index);
   uint32_t next = keyframe;
   if (cached_index_ && *cached_index_ >= keyframe && *cached_index_ <= index) {
-    if (*cached_index_ == index) return cached_;
+    if (*cached_index_ == index) return Status();
     next = *cached_index_ + 1;
   }
   for (; next <= index; ++next) {
@@ -41,7 +46,7 @@ StatusOr<DecodedFrame> Decoder::decode_frame_state(uint32_t index) {
     cached_ = std::move(*frame);
     cached_index_ = next;
   }
-  return cached_;
+  return Status();
 }
 
 StatusOr<DecodedFrame> Decoder::decode_one(uint32_t index, const DecodedFrame* reference) {

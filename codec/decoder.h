@@ -49,6 +49,7 @@ class Decoder {
       : reader_(std::move(reader)), options_(options) {}
 
   StatusOr<DecodedFrame> decode_one(uint32_t index, const DecodedFrame* reference);
+  Status advance_to(uint32_t index);  // leaves frame `index` in cached_
 
   std::unique_ptr<fmt::ContainerReader> reader_;
   DecoderOptions options_;

@@ -6,6 +6,8 @@
 #include <functional>
 #include <map>
 #include <numeric>
+#include <queue>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -1005,11 +1007,75 @@ void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_compon
       if (plan_.labels[t]) plan_.labels[t] = 0, ++stats_.dropped_seam;
 }
 
+// Splits triangles (one component, ascending) into regions of about `target` triangles:
+// farthest-point seeds, then each vertex to its geodesically nearest seed (multi-source
+// Dijkstra over the edges), each triangle to its first corner's region.
+std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::Adjacency& nb,
+                                                 std::span<const uint32_t> tris,
+                                                 uint32_t target) {
+  const size_t count = std::max<size_t>(1, (tris.size() + target / 2) / target);
+  std::vector<uint32_t> vertices;
+  for (uint32_t f : tris) vertices.insert(vertices.end(), s.triangles[f].begin(), s.triangles[f].end());
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  if (count < 2 || vertices.empty()) return {std::vector<uint32_t>(tris.begin(), tris.end())};
+  std::unordered_map<uint32_t, double> nearest;  // squared distance to the closest seed
+  std::vector<uint32_t> seeds{vertices[0]};
+  for (uint32_t v : vertices) nearest[v] = (s.positions[v] - s.positions[seeds[0]]).squaredNorm();
+  while (seeds.size() < count) {
+    uint32_t far = vertices[0];
+    for (uint32_t v : vertices)
+      if (nearest[v] > nearest[far]) far = v;
+    seeds.push_back(far);
+    for (uint32_t v : vertices)
+      nearest[v] = std::min(nearest[v], (s.positions[v] - s.positions[far]).squaredNorm());
+  }
+  std::unordered_map<uint32_t, std::pair<double, uint32_t>> best;  // vertex -> (dist, region)
+  using Item = std::tuple<double, uint32_t, uint32_t>;             // dist, vertex, region
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (uint32_t r = 0; r < seeds.size(); ++r) queue.emplace(0.0, seeds[r], r);
+  while (!queue.empty()) {
+    const auto [d, v, r] = queue.top();
+    queue.pop();
+    if (best.count(v)) continue;
+    best.emplace(v, std::make_pair(d, r));
+    for (uint32_t w : nb.of(v))
+      if (!best.count(w)) queue.emplace(d + (s.positions[w] - s.positions[v]).norm(), w, r);
+  }
+  std::vector<std::vector<uint32_t>> regions(seeds.size());
+  for (uint32_t f : tris) regions[best[s.triangles[f][0]].second].push_back(f);
+  std::erase_if(regions, [](const std::vector<uint32_t>& r) { return r.empty(); });
+  return regions;
+}
+
+Surface sub_surface(const Surface& s, std::span<const uint32_t> tris) {
+  Surface part;
+  std::unordered_map<uint32_t, uint32_t> local;
+  for (uint32_t f : tris) {
+    match::Tri t;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = s.triangles[f][size_t(k)];
+      auto [it, inserted] = local.emplace(v, uint32_t(part.positions.size()));
+      if (inserted) part.positions.push_back(s.positions[v]);
+      t[size_t(k)] = it->second;
+    }
+    part.triangles.push_back(t);
+  }
+  return part;
+}
+
 // Whole connected components of the reference, each aligned rigidly to the new frame by
 // point-to-plane ICP from the identity (thesis Algorithm 3, eq. 4.2; matcher/icp.h). A
 // component's vertices land at the closest points of the new frame to their moved positions,
 // unless the surface there faces the other way. Consecutive frames of a cache mostly move a
 // little: a component that moved (nearly) rigidly is then reused whole, with no seam at all.
+// A component that one motion does not fit (more than 10% of its vertices beyond the
+// tolerance: blobs that deform, merge or part) is split into regions of about
+// kRegionTriangles triangles, each aligned by ICP from the component's motion with a small
+// point-to-point term against tangential sliding: a piecewise rigid motion whose regions
+// share their border vertices, so again no seam between them.
+constexpr uint32_t kRegionTriangles = 300;
+
 std::vector<PatchInfo> Planner::component_patches() const {
   match::UnionFind uf(R_.triangle_count());
   for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
@@ -1018,30 +1084,14 @@ std::vector<PatchInfo> Planner::component_patches() const {
   }
   std::map<uint32_t, std::vector<uint32_t>> components;  // root -> triangles, ascending
   for (uint32_t f = 0; f < R_.triangle_count(); ++f) components[uf.find(f)].push_back(f);
+  const match::Adjacency nb = match::vertex_neighbours(R_);
   std::vector<PatchInfo> out;
-  match::IcpOptions icp;
-  icp.max_source_points = 2000;
-  for (auto& [root, tris] : components) {
-    if (tris.size() < options_.min_component_triangles) continue;
-    Surface part;
-    std::unordered_map<uint32_t, uint32_t> local;
-    for (uint32_t f : tris) {
-      match::Tri t;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = R_.triangles[f][size_t(k)];
-        auto [it, inserted] = local.emplace(v, uint32_t(part.positions.size()));
-        if (inserted) part.positions.push_back(R_.positions[v]);
-        t[size_t(k)] = it->second;
-      }
-      part.triangles.push_back(t);
-    }
-    auto fit = match::icp_align(part, T_, match::RigidTransform(), icp);
-    if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
+  auto add = [&](std::vector<uint32_t> tris, const match::RigidTransform& m) {
     PatchInfo info;
-    info.rotation = fit->transform.rotation;
-    info.translation = fit->transform.translation;
+    info.rotation = m.rotation;
+    info.translation = m.translation;
     info.source_triangles = std::move(tris);
-    info.image = [this, m = fit->transform](uint32_t v) -> std::optional<Vec3> {
+    info.image = [this, m](uint32_t v) -> std::optional<Vec3> {
       const Vec3 moved = m.apply(R_.positions[v]);
       const auto hit = t_finder_->closest(moved);
       if (!(T_.triangle_cross(hit.triangle).dot(m.rotation * to_eigen(normals_[v])) > 0))
@@ -1049,6 +1099,29 @@ std::vector<PatchInfo> Planner::component_patches() const {
       return hit.point;
     };
     out.push_back(std::move(info));
+  };
+  auto fits = [&](const Surface& part, const match::RigidTransform& m) {
+    size_t within = 0;
+    for (const Vec3& p : part.positions) within += t_finder_->closest(m.apply(p)).distance <= tol_;
+    return within * 10 >= part.vertex_count() * 9;
+  };
+  match::IcpOptions icp;
+  icp.max_source_points = 2000;
+  for (auto& [root, tris] : components) {
+    if (tris.size() < options_.min_component_triangles) continue;
+    const Surface part = sub_surface(R_, tris);
+    auto fit = match::icp_align(part, T_, match::RigidTransform(), icp);
+    if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
+    if (fits(part, fit->transform) || tris.size() < 2 * kRegionTriangles) {
+      add(std::move(tris), fit->transform);
+      continue;
+    }
+    match::IcpOptions local = icp;
+    local.point_weight = 0.1;
+    for (std::vector<uint32_t>& region : split_regions(R_, nb, tris, kRegionTriangles)) {
+      auto refit = match::icp_align(sub_surface(R_, region), T_, fit->transform, local);
+      add(std::move(region), refit.ok() ? refit->transform : fit->transform);
+    }
   }
   return out;
 }

@@ -23,27 +23,47 @@ struct EarlierNeighbours {
   std::vector<uint32_t> offsets, items;
 };
 
+// Only pairs that the prediction uses are kept: same owner patch, with residuals.
 EarlierNeighbours earlier_neighbours(const Mesh& reference, std::span<const uint32_t> labels,
-                                     const ReuseLayout& layout) {
+                                     const ReuseLayout& layout,
+                                     std::span<const uint8_t> residual_count) {
+  // Bucketed by the later vertex (a counting sort): linear in the edges, where sorting all
+  // (later, earlier) pairs dominated decoding.
   const size_t n = layout.vertices.size();
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  for (size_t f = 0; f < labels.size(); ++f) {
-    if (labels[f] == 0) continue;
-    const Triangle& t = reference.triangles[f];
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = layout.slot[t[size_t(k)]], b = layout.slot[t[size_t((k + 1) % 3)]];
-      if (a == b) continue;
-      edges.emplace_back(std::max(a, b), std::min(a, b));  // (later, earlier)
+  auto for_each_edge = [&](auto&& f) {
+    for (size_t t = 0; t < labels.size(); ++t) {
+      if (labels[t] == 0) continue;
+      const Triangle& tri = reference.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = layout.slot[tri[size_t(k)]], b = layout.slot[tri[size_t((k + 1) % 3)]];
+        if (a != b && residual_count[a] != 0 && layout.owner[a] == layout.owner[b])
+          f(std::max(a, b), std::min(a, b));  // (later, earlier)
+      }
     }
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  };
+  std::vector<uint32_t> start(n + 1, 0);
+  for_each_edge([&](uint32_t later, uint32_t) { ++start[later + 1]; });
+  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<uint32_t> items(start[n]);
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for_each_edge([&](uint32_t later, uint32_t earlier) { items[fill[later]++] = earlier; });
+  // Duplicates (an edge of two triangles) go by a marker; the order within a list does not
+  // matter to the prediction (a mean).
   EarlierNeighbours out;
   out.offsets.assign(n + 1, 0);
-  for (const auto& e : edges) ++out.offsets[e.first + 1];
-  for (size_t i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
-  out.items.reserve(edges.size());
-  for (const auto& e : edges) out.items.push_back(e.second);  // sorted by later: in order
+  std::vector<uint32_t> mark(n, kNone);
+  uint32_t kept = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
+      const uint32_t j = items[k];
+      if (mark[j] == i) continue;
+      mark[j] = i;
+      items[kept++] = j;
+    }
+    out.offsets[i + 1] = kept;
+  }
+  items.resize(kept);
+  out.items = std::move(items);
   return out;
 }
 
@@ -301,7 +321,7 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   if (total != frame.residuals.size())
     return invalid_argument("predicted frame: " + std::to_string(frame.residuals.size()) +
                             " residuals, the layout needs " + std::to_string(total));
-  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout);
+  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout, count);
   const ResidualPredictor predictor{layout, nb, first, count};
 
   fmt::ByteWriter w;
@@ -364,7 +384,7 @@ StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
   residual_slots(layout, frame.patches, first, count, &total);
   if (total > 3 * max_elements) return limit_exceeded("predicted frame: too many residuals");
   MC_ASSIGN_OR_RETURN(auto res_bytes, read_section(r, 10 * total + 10, "residuals"));
-  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout);
+  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout, count);
   const ResidualPredictor predictor{layout, nb, first, count};
   fmt::ByteReader rr(res_bytes);
   frame.residuals.resize(size_t(total));
@@ -435,6 +455,8 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
     out.source_vertex[i] = v;
   }
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
+  mesh.triangles.reserve(size_t(std::count_if(frame.labels.begin(), frame.labels.end(),
+                                              [](uint32_t l) { return l != 0; })));
   for (size_t f = 0; f < frame.labels.size(); ++f) {
     if (frame.labels[f] == 0) continue;
     const Triangle& t = ref.triangles[f];
@@ -449,6 +471,8 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
       return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
                             " vertices or triangles");
     std::vector<uint32_t> index(nr);
+    mesh.positions.reserve(reused + nr);
+    mesh.triangles.reserve(mesh.triangles.size() + rem->mesh.triangle_count());
     for (size_t i = 0; i < nr; ++i) {
       const uint32_t weld = rem->values[i];
       if (weld > reused)

@@ -64,8 +64,12 @@ StatusOr<std::vector<uint8_t>> zstd_decompress(std::span<const uint8_t> input,
   if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared > max_output)
     return limit_exceeded("zstd frame declares " + std::to_string(declared) +
                           " bytes, limit " + std::to_string(max_output));
-  DctxPtr ctx(ZSTD_createDCtx());
+  // One context per thread, reset for every frame: creating one allocates its ~160 KB
+  // workspace, which cost more than decompressing a predicted frame's sections.
+  thread_local DctxPtr ctx(ZSTD_createDCtx());
   if (!ctx) return internal_error("zstd: cannot create a decompression context");
+  if (ZSTD_isError(ZSTD_DCtx_reset(ctx.get(), ZSTD_reset_session_and_parameters)))
+    return internal_error("zstd: cannot reset the decompression context");
   const size_t set =
       ZSTD_DCtx_setParameter(ctx.get(), ZSTD_d_windowLogMax, window_log_limit(max_output));
   if (ZSTD_isError(set)) return internal_error("zstd: cannot set the window limit");
