@@ -1069,8 +1069,9 @@ Surface sub_surface(const Surface& s, std::span<const uint32_t> tris) {
 // component's vertices land at the closest points of the new frame to their moved positions,
 // unless the surface there faces the other way. Consecutive frames of a cache mostly move a
 // little: a component that moved (nearly) rigidly is then reused whole, with no seam at all.
-// A component that one motion does not fit (more than 10% of its vertices beyond the
-// tolerance: blobs that deform, merge or part) is split into regions of about
+// A component that one motion does not fit (ICP's point-to-plane RMS above the tolerance:
+// blobs that deform, merge or part; a re-tessellated rigid shape stays at 1-2e-4 of the
+// diagonal, under it, and splitting it would cost residuals) is split into regions of about
 // kRegionTriangles triangles, each aligned by ICP from the component's motion with a small
 // point-to-point term against tangential sliding: a piecewise rigid motion whose regions
 // share their border vertices, so again no seam between them.
@@ -1100,11 +1101,6 @@ std::vector<PatchInfo> Planner::component_patches() const {
     };
     out.push_back(std::move(info));
   };
-  auto fits = [&](const Surface& part, const match::RigidTransform& m) {
-    size_t within = 0;
-    for (const Vec3& p : part.positions) within += t_finder_->closest(m.apply(p)).distance <= tol_;
-    return within * 10 >= part.vertex_count() * 9;
-  };
   match::IcpOptions icp;
   icp.max_source_points = 2000;
   for (auto& [root, tris] : components) {
@@ -1112,7 +1108,7 @@ std::vector<PatchInfo> Planner::component_patches() const {
     const Surface part = sub_surface(R_, tris);
     auto fit = match::icp_align(part, T_, match::RigidTransform(), icp);
     if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
-    if (fits(part, fit->transform) || tris.size() < 2 * kRegionTriangles) {
+    if (fit->rms <= tol_ || tris.size() < 2 * kRegionTriangles) {
       add(std::move(tris), fit->transform);
       continue;
     }
