@@ -229,12 +229,13 @@ constexpr uint32_t kReusedBit = 0x80000000u;  // a seam corner that is a reused 
 // tessellation of the same surface, and the two differ between their vertices by the sum of
 // their chord errors even where every vertex lies on the other surface.
 constexpr double kCoverFactor = 2.0;
-// The decoded plan's Hausdorff distance is measured on kCheckSamples area-weighted samples
-// besides the vertices, which can miss the farthest point: with 20000 samples and no margin,
-// mcbench's own 10000 samples found up to 1.11x the checked maximum (rigid corpus). A plan
-// must stay under this fraction of the bound.
+// The decoded plan's Hausdorff distance is measured on its vertices, kCheckSamples
+// area-weighted samples each way, and every decoded triangle's centroid and edge midpoints;
+// still a sample, so a plan must stay under this fraction of the bound. (With 20000 samples
+// only and no margin, mcbench's own samples found 1.108e-3 on rigid30; a margin of 0.97 cost
+// static30 a third of its predicted frames against 0.99.)
 constexpr uint32_t kCheckSamples = 60000;
-constexpr double kSampledMargin = 0.97;
+constexpr double kSampledMargin = 0.99;
 
 Status Planner::prepare() {
   R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
@@ -1246,7 +1247,18 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
       drop_around(near, round + 1 >= options_.max_rounds);
       continue;
     }
-    stats_.hausdorff_rel = dist.hausdorff / diag_;
+    // Area-weighted samples rarely land on the small triangles of a seam: their centroids
+    // and edge midpoints are checked too.
+    double small_max = 0.0;
+    for (const Triangle& t : decoded.mesh.triangles) {
+      const Vec3 a = to_eigen(decoded.mesh.positions[t[0]]),
+                 b = to_eigen(decoded.mesh.positions[t[1]]),
+                 c = to_eigen(decoded.mesh.positions[t[2]]);
+      for (const Vec3& p : {Vec3((a + b + c) / 3.0), Vec3((a + b) / 2.0), Vec3((b + c) / 2.0),
+                            Vec3((c + a) / 2.0)})
+        small_max = std::max(small_max, t_finder_->closest(p).distance);
+    }
+    stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       // Drop the reuse where the two surfaces are far apart (the remainder takes it) and plan
       // again; the last round gives up.

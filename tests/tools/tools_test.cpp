@@ -74,7 +74,9 @@ TEST_F(ToolsTest, EncodeReportInfoDecode) {
 }
 
 TEST_F(ToolsTest, DracoGlbCarriesTheKeyframePayload) {
-  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs")), 0);
+  // Keyframes only: a predicted frame has no Draco payload to carry (mcdec writes it as a
+  // plain GLB).
+  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --intra"), 0);
   ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("glb") +
                 " --format glb --draco --frames 2"),
             0);
