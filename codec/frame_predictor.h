@@ -1,16 +1,20 @@
 // The encoder side of predicted frames: which patches of the reference frame to reuse, and
-// how to code the rest. Drives the matcher (matcher/global_match.h: thesis ch. 4-5 patch
-// pairs with bijective maps, globally non-overlapping) from the decoder's reconstruction of
-// the previous frame to the original new frame, then
+// how to code the rest. Patches come from two sources (spec/MATCHING.md "Reuse in the
+// codec"): each connected component of the decoder's reconstruction of the previous frame
+// aligned whole to the original new frame by ICP from the identity (split into ICP regions
+// where one motion does not fit), and, where that leaves a remainder, the matcher
+// (matcher/global_match.h: thesis ch. 4-5 patch pairs with bijective maps, globally
+// non-overlapping); the smaller payload wins. For either source the planner
 //
-//   1. labels the reference triangles of the matched patches and quantizes each patch's rigid
+//   1. labels the reference triangles of the patches and quantizes each patch's rigid
 //      motion (codec/predicted_frame.h);
-//   2. places every reused vertex at its bijective-map image on the new frame, coded as a
-//      quantized residual along the rotated vertex normal (or as a vector where the normal
-//      alone misses the surface by more than the tolerance); vertices still farther than
-//      `max_error` from the new surface, folded triangles, and triangles that would make the
-//      reused region non-manifold are dropped from the reuse, and the placement is redone
-//      until nothing changes;
+//   2. places every reused vertex at its image on the new frame (the bijective map's, or the
+//      closest point), coded as a quantized residual along the rotated vertex normal (or as a
+//      vector where the normal alone misses the surface by more than the tolerance; none
+//      where the motion alone fits); vertices still beyond the tolerance, folded triangles,
+//      and triangles that would make the reused region non-manifold are dropped from the
+//      reuse, and the placement is redone until nothing changes; then fits the normal
+//      residuals to the new surface by two-sided least squares;
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
 //   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex and closes
@@ -19,7 +23,8 @@
 //   5. codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
 //      welded to reused vertices (so the decoded frame has no crack at the seam);
 //   6. decodes the plan and measures its Hausdorff distance to the new frame: above
-//      `max_error`, no prediction.
+//      `max_error`, the reuse around the far places is dropped and the frame planned again
+//      (a bounded number of rounds; then no prediction).
 //
 // A remainder vertex too far from every reused boundary vertex (an island of the remainder
 // inside the reused region) gets a hole cut above it and the plan is redone, a bounded number
