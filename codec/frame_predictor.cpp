@@ -387,8 +387,9 @@ Status Planner::place_vertices(bool* changed) {
     failing_n[k] += fail_n[i];
     nonzero[k] += qn[i] != 0;
   }
-  // No residuals where the rigid motion alone keeps every vertex within the tolerance (the
-  // issue's "skippable per patch"): residuals would buy error below the bound for bits.
+  // No residuals where the rigid motion alone keeps at least 90% of the vertices within the
+  // tolerance (the "skippable per patch"): the others are marked for the fit, which
+  // switches the patch to normal residuals only if one of them needs a nonzero offset.
   for (size_t k = 0; k < np; ++k) {
     if (count[k] == 0) continue;
     ResidualMode mode = ResidualMode::kNormal;
@@ -454,9 +455,10 @@ Status Planner::place_vertices(bool* changed) {
 // the decoded frame stayed 1.1-1.6e-3; Phong-projected targets, Boubekeur & Alexa 2008, and
 // reweighting towards the largest rows did not help.) Free are the vertices of patches coded along
 // normals and, in patches that need no residuals, the two rings around the places where the
-// two surfaces are more than 0.6 x the bound apart: elsewhere the residuals stay zero, which
-// costs almost nothing after zstd. A patch with a nonzero offset is then coded along normals.
-// Offsets that would take a vertex beyond the tolerance from the new surface are not taken.
+// two surfaces are more than 0.6 x the bound apart (elsewhere the residuals stay zero; on the
+// 3k-vertex corpus the rings cover nearly every vertex). A patch with a nonzero offset is then
+// coded along normals. Offsets that would take a vertex beyond the bound (twice the
+// tolerance) from the new surface are not taken.
 Status Planner::fit_offsets(int iterations) {
   const size_t n = layout_.vertices.size();
   if (n == 0 || iterations <= 0) return Status();
@@ -601,7 +603,7 @@ Status Planner::fit_offsets(int iterations) {
     for (size_t i = 0; i < n; ++i)
       if (unknown[i] != kNone) offset[i] += ds[unknown[i]];
   }
-  // Quantize; keep a vertex's previous placement where the new one leaves the tolerance.
+  // Quantize; keep a vertex's previous placement where the new one leaves the bound.
   std::vector<int32_t> q(n, 0);
   std::vector<uint8_t> any(plan_.patches.size(), 0);
   {
