@@ -90,7 +90,7 @@ std::vector<Mesh>* PredictedStatic::frames_ = nullptr;
 Encoded* PredictedStatic::encoded_ = nullptr;
 
 // A shape that is only re-tessellated is rebuilt from its reference: measured 4 of 4 frames
-// predicted, each 12-17% of its keyframe, 99.6% of the area reused.
+// predicted, each 13-16% of its keyframe, 99.1-100% of the area reused.
 TEST_F(PredictedStatic, PredictsAndSavesBytes) {
   uint32_t predicted = 0;
   for (const FrameStats& s : encoded_->stats)
