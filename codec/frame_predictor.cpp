@@ -18,6 +18,7 @@
 #include "codec/keyframe_codec.h"
 #include "matcher/closest_point.h"
 #include "matcher/icp.h"
+#include "matcher/patch_extract.h"
 #include "matcher/point_kd_tree.h"
 #include "matcher/surface_distance.h"
 #include "matcher/union_find.h"
@@ -174,6 +175,9 @@ class Planner {
  private:
   Status prepare();
   std::vector<PatchInfo> component_patches() const;
+  // Reference triangles connected through shared vertices, among those with a nonzero label
+  // (all of them when `labels` is empty).
+  match::UnionFind vertex_connected(std::span<const uint32_t> labels) const;
   // Plans a predicted frame from patches_ (labels, placement, cover, seam, checks).
   StatusOr<std::optional<PredictedFrame>> plan();
   void reset_plan();
@@ -317,15 +321,7 @@ bool Planner::clean_reuse_once() {
     changed = true;
   }
   // Components of at least min_component_triangles.
-  match::UnionFind uf(R_.triangle_count());
-  for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
-    uint32_t first = kNone;
-    for (uint32_t t : r_vt_.of(v))
-      if (labels[t]) {
-        if (first == kNone) first = t;
-        else uf.unite(first, t);
-      }
-  }
+  match::UnionFind uf = vertex_connected(labels);
   std::unordered_map<uint32_t, uint32_t> comp_size;
   for (uint32_t f = 0; f < labels.size(); ++f)
     if (labels[f]) ++comp_size[uf.find(f)];
@@ -984,19 +980,24 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
   return far;
 }
 
+match::UnionFind Planner::vertex_connected(std::span<const uint32_t> labels) const {
+  match::UnionFind uf(R_.triangle_count());
+  for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
+    uint32_t first = kNone;
+    for (uint32_t t : r_vt_.of(v))
+      if (labels.empty() || labels[t]) {
+        if (first == kNone) first = t;
+        else uf.unite(first, t);
+      }
+  }
+  return uf;
+}
+
 void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_components) {
   std::vector<uint32_t> ref_vertices;
   for (uint32_t c : canonical) ref_vertices.push_back(layout_.vertices[c]);
   if (whole_components) {
-    match::UnionFind uf(R_.triangle_count());
-    for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
-      uint32_t first = kNone;
-      for (uint32_t t : r_vt_.of(v))
-        if (plan_.labels[t]) {
-          if (first == kNone) first = t;
-          else uf.unite(first, t);
-        }
-    }
+    match::UnionFind uf = vertex_connected(plan_.labels);
     std::vector<uint8_t> drop(R_.triangle_count(), 0);
     for (uint32_t v : ref_vertices)
       for (uint32_t t : r_vt_.of(v))
@@ -1022,7 +1023,7 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
   std::sort(vertices.begin(), vertices.end());
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
   if (count < 2 || vertices.empty()) return {std::vector<uint32_t>(tris.begin(), tris.end())};
-  std::unordered_map<uint32_t, double> nearest;  // squared distance to the closest seed
+  std::vector<double> nearest(s.vertex_count());  // squared distance to the closest seed
   std::vector<uint32_t> seeds{vertices[0]};
   for (uint32_t v : vertices) nearest[v] = (s.positions[v] - s.positions[seeds[0]]).squaredNorm();
   while (seeds.size() < count) {
@@ -1033,38 +1034,22 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
     for (uint32_t v : vertices)
       nearest[v] = std::min(nearest[v], (s.positions[v] - s.positions[far]).squaredNorm());
   }
-  std::unordered_map<uint32_t, std::pair<double, uint32_t>> best;  // vertex -> (dist, region)
-  using Item = std::tuple<double, uint32_t, uint32_t>;             // dist, vertex, region
+  std::vector<uint32_t> region(s.vertex_count(), kNone);  // settled vertex -> its seed
+  using Item = std::tuple<double, uint32_t, uint32_t>;     // distance, vertex, region
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   for (uint32_t r = 0; r < seeds.size(); ++r) queue.emplace(0.0, seeds[r], r);
   while (!queue.empty()) {
     const auto [d, v, r] = queue.top();
     queue.pop();
-    if (best.count(v)) continue;
-    best.emplace(v, std::make_pair(d, r));
+    if (region[v] != kNone) continue;
+    region[v] = r;
     for (uint32_t w : nb.of(v))
-      if (!best.count(w)) queue.emplace(d + (s.positions[w] - s.positions[v]).norm(), w, r);
+      if (region[w] == kNone) queue.emplace(d + (s.positions[w] - s.positions[v]).norm(), w, r);
   }
   std::vector<std::vector<uint32_t>> regions(seeds.size());
-  for (uint32_t f : tris) regions[best[s.triangles[f][0]].second].push_back(f);
+  for (uint32_t f : tris) regions[region[s.triangles[f][0]]].push_back(f);
   std::erase_if(regions, [](const std::vector<uint32_t>& r) { return r.empty(); });
   return regions;
-}
-
-Surface sub_surface(const Surface& s, std::span<const uint32_t> tris) {
-  Surface part;
-  std::unordered_map<uint32_t, uint32_t> local;
-  for (uint32_t f : tris) {
-    match::Tri t;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t v = s.triangles[f][size_t(k)];
-      auto [it, inserted] = local.emplace(v, uint32_t(part.positions.size()));
-      if (inserted) part.positions.push_back(s.positions[v]);
-      t[size_t(k)] = it->second;
-    }
-    part.triangles.push_back(t);
-  }
-  return part;
 }
 
 // Whole connected components of the reference, each aligned rigidly to the new frame by
@@ -1081,11 +1066,7 @@ Surface sub_surface(const Surface& s, std::span<const uint32_t> tris) {
 constexpr uint32_t kRegionTriangles = 300;
 
 std::vector<PatchInfo> Planner::component_patches() const {
-  match::UnionFind uf(R_.triangle_count());
-  for (uint32_t v = 0; v < R_.vertex_count(); ++v) {
-    const auto tris = r_vt_.of(v);
-    for (size_t k = 1; k < tris.size(); ++k) uf.unite(tris[0], tris[k]);
-  }
+  match::UnionFind uf = vertex_connected({});
   std::map<uint32_t, std::vector<uint32_t>> components;  // root -> triangles, ascending
   for (uint32_t f = 0; f < R_.triangle_count(); ++f) components[uf.find(f)].push_back(f);
   const match::Adjacency nb = match::vertex_neighbours(R_);
@@ -1108,8 +1089,7 @@ std::vector<PatchInfo> Planner::component_patches() const {
   icp.max_source_points = 2000;
   for (auto& [root, tris] : components) {
     if (tris.size() < options_.min_component_triangles) continue;
-    const Surface part = sub_surface(R_, tris);
-    auto fit = match::icp_align(part, T_, match::RigidTransform(), icp);
+    auto fit = match::icp_align(match::local_patch(R_, tris).mesh, T_, match::RigidTransform(), icp);
     if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
     if (fit->rms <= tol_ || tris.size() < 2 * kRegionTriangles) {
       add(std::move(tris), fit->transform);
@@ -1118,7 +1098,7 @@ std::vector<PatchInfo> Planner::component_patches() const {
     match::IcpOptions local = icp;
     local.point_weight = 0.1;
     for (std::vector<uint32_t>& region : split_regions(R_, nb, tris, kRegionTriangles)) {
-      auto refit = match::icp_align(sub_surface(R_, region), T_, fit->transform, local);
+      auto refit = match::icp_align(match::local_patch(R_, region).mesh, T_, fit->transform, local);
       add(std::move(region), refit.ok() ? refit->transform : fit->transform);
     }
   }

@@ -132,8 +132,9 @@ uint32_t fill_holes(const Surface& parent, const PatchContext& ctx,
   return holes;
 }
 
-// Local mesh of parent triangles `tris` (first occurrence kept).
-Patch build_local(const Surface& parent, std::span<const uint32_t> tris) {
+}  // namespace
+
+Patch local_patch(const Surface& parent, std::span<const uint32_t> tris) {
   Patch p;
   std::unordered_map<uint32_t, uint32_t> local;
   std::unordered_map<uint32_t, uint8_t> seen;
@@ -155,6 +156,8 @@ Patch build_local(const Surface& parent, std::span<const uint32_t> tris) {
   p.area = p.mesh.area();
   return p;
 }
+
+namespace {
 
 // Local triangle groups around vertex v that are connected through the fan; returns the
 // group id per fan entry and the number of groups.
@@ -329,7 +332,7 @@ class Candidate {
     std::vector<uint32_t> tris(grown.begin(), grown.end());
     uint32_t holes = 0;
     if (opt_.trim) holes = fill_holes(parent_, ctx_, excluded_, opt_.max_hole_triangles, tris);
-    Patch p = build_local(parent_, tris);
+    Patch p = local_patch(parent_, tris);
     bool validated = false;  // p.reject is up to date
     for (int round = 0; opt_.trim && round < 8; ++round) {
       validated = true;
@@ -338,7 +341,7 @@ class Candidate {
       if (seed_local == kNone) break;
       const std::vector<uint32_t> kept = trim_round(p, seed_local);
       if (kept.empty() || kept.size() == p.triangle_ids.size()) break;  // no progress
-      p = build_local(parent_, kept);
+      p = local_patch(parent_, kept);
       validated = false;
     }
     if (!validated) validate_patch(p);
@@ -403,7 +406,7 @@ StatusOr<Patch> patch_from_triangles(const Surface& parent,
     if (t >= parent.triangle_count())
       return invalid_argument("patch_from_triangles: triangle " + std::to_string(t) +
                               " out of range");
-  Patch p = build_local(parent, triangle_ids);
+  Patch p = local_patch(parent, triangle_ids);
   validate_patch(p);
   return p;
 }

@@ -111,6 +111,10 @@ StatusOr<Patch> extract_patch(const Surface& parent, const PatchContext& context
                               const SurfacePoint& seed, const PatchOptions& options,
                               std::span<const uint8_t> excluded = {});
 
+// The local mesh of parent triangles `tris` (in the given order; duplicates ignored), with
+// vertex_ids, triangle_ids and area set and nothing validated.
+Patch local_patch(const Surface& parent, std::span<const uint32_t> tris);
+
 // Builds a patch from given parent triangles (in the given order; duplicates ignored) and
 // validates it without trimming: for malformed-patch tests and for callers that remove
 // triangles from a patch (§4.2 check 4). vertex_distance and seed are left empty / zero.
