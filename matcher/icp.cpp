@@ -504,29 +504,64 @@ std::vector<RigidTransform> seed_alignments(const Patch& source, const Patch& ta
   return out;
 }
 
+namespace {
+
+// One candidate start of the coarse pass, with its score after the iterations run so far.
+struct Scored {
+  RigidTransform transform;
+  double score = INFINITY;
+};
+
+// Runs `iterations` coarse iterations from each candidate; the score is the point RMS over
+// the inlier fraction (so a candidate cannot win by rejecting pairs), infinite when too few
+// pairs survive. Returns the candidates sorted by score, best first.
+std::vector<Scored> coarse_round(std::vector<Scored> candidates, const Source& sampled,
+                                 const Target& t, IcpOptions coarse, int iterations,
+                                 const IcpConstraint* constraint) {
+  coarse.max_iterations = iterations;
+  for (Scored& c : candidates) {
+    const IcpResult r = run_icp(sampled, t, c.transform, coarse, constraint);
+    c.transform = r.transform;
+    c.score = r.inliers < 6 || r.inlier_fraction < coarse.min_inlier_fraction
+                  ? INFINITY
+                  : r.rms_point / r.inlier_fraction;
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Scored& a, const Scored& b) { return a.score < b.score; });
+  return candidates;
+}
+
+}  // namespace
+
 StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
                                    const IcpOptions& options, const IcpConstraint* constraint) {
   MC_RETURN_IF_ERROR(check_inputs(source.mesh, target.mesh, constraint));
-  // Coarse pass over every candidate on about 100 source vertices, then the best one runs to
-  // convergence on all of them. Score: the point RMS divided by the inlier fraction, so a
-  // candidate cannot win by rejecting pairs.
+  // Coarse pass on about 100 source vertices, by successive halving: every candidate runs 3
+  // iterations; those within twice the best score (at most two) run 5 more; the best one
+  // then runs to convergence on all source vertices. A wrong in-plane axis sign is already
+  // far off after 3 iterations (spec/MATCHING.md, "ICP").
   IcpOptions coarse = options;
-  coarse.max_iterations = std::min(options.max_iterations, 8);
   return at_boundary([&] {
     const Target t(target.mesh, options.objective != IcpObjective::kPointToPlane);
     const size_t stride = std::max<size_t>(1, source.mesh.vertex_count() / 100);
     const Source sampled = make_source(source.mesh, coarse, stride);
-    double best_score = INFINITY;
-    RigidTransform best = seed_alignments(source, target).front();
-    for (const RigidTransform& start : seed_alignments(source, target)) {
-      const IcpResult r = run_icp(sampled, t, start, coarse, constraint);
-      if (r.inliers < 6 || r.inlier_fraction < coarse.min_inlier_fraction) continue;
-      const double score = r.rms_point / r.inlier_fraction;
-      if (score < best_score) {
-        best_score = score;
-        best = r.transform;
-      }
-    }
+    std::vector<Scored> candidates;
+    for (const RigidTransform& start : seed_alignments(source, target))
+      candidates.push_back({start, INFINITY});
+    const RigidTransform first = candidates.front().transform;
+    const int first_round = std::min(options.max_iterations, 3);
+    candidates = coarse_round(std::move(candidates), sampled, t, coarse, first_round, constraint);
+    size_t keep = 0;
+    while (keep < std::min<size_t>(2, candidates.size()) &&
+           candidates[keep].score <= 2.0 * candidates.front().score)
+      ++keep;
+    candidates.resize(keep);
+    const int second_round = std::min(options.max_iterations, 8) - first_round;
+    if (candidates.size() > 1 && second_round > 0)
+      candidates = coarse_round(std::move(candidates), sampled, t, coarse, second_round, constraint);
+    const RigidTransform best = candidates.empty() || !std::isfinite(candidates.front().score)
+                                    ? first
+                                    : candidates.front().transform;
     return run_icp(make_source(source.mesh, options, 1), t, best, options, constraint);
   });
 }

@@ -1,8 +1,9 @@
 // Laplacian alignment of parametrizations (thesis §4.2, eqs. 4.3-4.13; Sorkine et al. 2004).
-// Unknowns are laid out X = (x_0..x_{n-1}, y_0..y_{n-1}). For vertex i with ring K = {i} ∪ N_i
-// the 2D similarity w_i = (s, h, tx, ty) minimises eq. 4.7, w_i = (A_i^T A_i)^{-1} A_i^T b_i
-// (4.13) with rows [v_kx, -v_ky, 1, 0] and [v_ky, v_kx, 0, 1] per k in K, b_i = the unknown
-// positions v'_k. So s and h are linear in X, and so is T_i δ_i - L(v'_i) (4.6).
+// For vertex i with ring K = {i} ∪ N_i the 2D similarity w_i = (s, h, tx, ty) minimises eq.
+// 4.7, w_i = (A_i^T A_i)^{-1} A_i^T b_i (4.13) with rows [v_kx, -v_ky, 1, 0] and
+// [v_ky, v_kx, 0, 1] per k in K, b_i = the unknown positions v'_k. So s and h are linear in
+// the unknowns, and so is T_i δ_i - L(v'_i) (4.6). The solve works in complex coordinates
+// z = x + i y, where that fit has a closed form (see add_vertex_row).
 #include "matcher/laplacian_align.h"
 
 #include <Eigen/Sparse>
@@ -11,88 +12,92 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <exception>
 #include <string>
 
 namespace mc::match {
 namespace {
 
-using Triplets = std::vector<Eigen::Triplet<double>>;
+using Complex = std::complex<double>;
+using Triplets = std::vector<Eigen::Triplet<Complex>>;
 
-// Rows 2i (x) and 2i+1 (y) of the energy (4.6) for vertex i, from the rest shape `rest`.
-void add_vertex_rows(uint32_t i, std::span<const uint32_t> ring, std::span<const Vec2> rest,
-                     int n, Triplets& m) {
-  const size_t k_count = ring.size() + 1;
-  auto ring_vertex = [&](size_t k) { return k == 0 ? i : ring[k - 1]; };
-  Eigen::MatrixXd a(2 * k_count, 4);
-  for (size_t k = 0; k < k_count; ++k) {
-    const Vec2& v = rest[ring_vertex(k)];
-    a.row(long(2 * k)) << v.x(), -v.y(), 1.0, 0.0;
-    a.row(long(2 * k + 1)) << v.y(), v.x(), 0.0, 1.0;
-  }
-  // P = (A^T A)^{-1} A^T; rows 0 (s) and 1 (h) are what T_i δ_i needs.
-  const Eigen::MatrixXd p = (a.transpose() * a).ldlt().solve(a.transpose());
-  Vec2 delta = rest[i];
-  for (uint32_t j : ring) delta -= rest[j] / double(ring.size());
-  const int rx = int(2 * i), ry = int(2 * i + 1);
-  for (size_t k = 0; k < k_count; ++k) {
-    const int cx = int(ring_vertex(k)), cy = cx + n;
-    const double sx = p(0, long(2 * k)), sy = p(0, long(2 * k + 1));
-    const double hx = p(1, long(2 * k)), hy = p(1, long(2 * k + 1));
-    // x row: s δx - h δy ; y row: h δx + s δy.
-    m.emplace_back(rx, cx, sx * delta.x() - hx * delta.y());
-    m.emplace_back(rx, cy, sy * delta.x() - hy * delta.y());
-    m.emplace_back(ry, cx, hx * delta.x() + sx * delta.y());
-    m.emplace_back(ry, cy, hy * delta.x() + sy * delta.y());
+// In complex notation z = x + i y the similarity of eq. 4.9, [[s, -h], [h, s]] plus a
+// translation, is z -> a z + t with a = s + i h, and the 2k x 4 real fit (4.10-4.13) is the
+// realification of the complex least-squares fit min sum_k |a z_k + t - z'_k|^2 over the ring
+// K = {i} ∪ N_i. Its solution is a = sum_k conj(c_k) z'_k / S with c_k = z_k - mean_K z and
+// S = sum_k |c_k|^2 (t absorbs the means). So row i of the energy (4.6),
+// T_i δ_i - L(v'_i) = a δ_i - (z'_i - mean_{N_i} z'), is complex-linear in z', and the
+// 2n x 2n real system is an n x n Hermitian one: same minimiser, half the unknowns to order
+// and about a quarter of the factorization work.
+void add_vertex_row(uint32_t i, std::span<const uint32_t> ring, std::span<const Vec2> rest,
+                    Triplets& m) {
+  auto z = [&](uint32_t v) { return Complex(rest[v].x(), rest[v].y()); };
+  Complex ring_mean = 0.0, k_mean = z(i);
+  for (uint32_t j : ring) ring_mean += z(j), k_mean += z(j);
+  ring_mean /= double(ring.size());
+  k_mean /= double(ring.size() + 1);
+  const Complex delta = z(i) - ring_mean;
+  double spread = std::norm(z(i) - k_mean);
+  for (uint32_t j : ring) spread += std::norm(z(j) - k_mean);
+  const int row = int(i);
+  // The similarity term; a ring collapsed to a point fits no similarity and adds none.
+  if (spread > 0.0) {
+    m.emplace_back(row, row, std::conj(z(i) - k_mean) * delta / spread);
+    for (uint32_t j : ring) m.emplace_back(row, int(j), std::conj(z(j) - k_mean) * delta / spread);
   }
   // Minus the uniform Laplacian L(v'_i) = v'_i - mean of neighbours (4.4).
-  m.emplace_back(rx, int(i), -1.0);
-  m.emplace_back(ry, int(i) + n, -1.0);
-  for (uint32_t j : ring) {
-    m.emplace_back(rx, int(j), 1.0 / double(ring.size()));
-    m.emplace_back(ry, int(j) + n, 1.0 / double(ring.size()));
-  }
+  m.emplace_back(row, row, -1.0);
+  for (uint32_t j : ring) m.emplace_back(row, int(j), 1.0 / double(ring.size()));
 }
 
-// One hard-constrained solve: the free vertices minimise |M X|^2 with anchors fixed.
+// One hard-constrained solve: the free vertices minimise |M z|^2 with the anchors fixed. M is
+// assembled straight into its free columns M_f; the anchored columns go to the right-hand
+// side b = M_a z_a, and the normal equations M_f^H M_f z_f = -M_f^H b are solved.
 StatusOr<std::vector<Vec2>> solve_once(std::span<const Vec2> rest, const Adjacency& nb,
                                        std::span<const uint32_t> anchors,
                                        std::span<const Vec2> goals) {
   const int n = int(rest.size());
-  Triplets trip;
-  for (uint32_t i = 0; i < uint32_t(n); ++i)
-    if (!nb.of(i).empty()) add_vertex_rows(i, nb.of(i), rest, n, trip);
-  Eigen::SparseMatrix<double> m(2 * n, 2 * n);
-  m.setFromTriplets(trip.begin(), trip.end());
-  // Column selection: anchored columns move to the right-hand side.
-  std::vector<int> free_index(size_t(2 * n), -1);
-  Eigen::VectorXd fixed = Eigen::VectorXd::Zero(2 * n);
+  std::vector<int> free_index(size_t(n), -1);
+  std::vector<Complex> fixed(size_t(n), 0.0);
   for (size_t k = 0; k < anchors.size(); ++k) {
-    fixed(anchors[k]) = goals[k].x();
-    fixed(anchors[k] + n) = goals[k].y();
-    free_index[anchors[k]] = free_index[anchors[k] + size_t(n)] = -2;
+    fixed[anchors[k]] = Complex(goals[k].x(), goals[k].y());
+    free_index[anchors[k]] = -2;
   }
   int f = 0;
-  Triplets sel;
-  for (int c = 0; c < 2 * n; ++c)
-    if (free_index[size_t(c)] == -1) sel.emplace_back(c, f, 1.0), free_index[size_t(c)] = f++;
+  for (int v = 0; v < n; ++v)
+    if (free_index[size_t(v)] == -1) free_index[size_t(v)] = f++;
   std::vector<Vec2> out(rest.begin(), rest.end());
   for (size_t k = 0; k < anchors.size(); ++k) out[anchors[k]] = goals[k];
   if (f == 0) return out;
-  Eigen::SparseMatrix<double> s(2 * n, f);
-  s.setFromTriplets(sel.begin(), sel.end());
-  const Eigen::SparseMatrix<double> mf = m * s;
-  const Eigen::SparseMatrix<double> normal = mf.transpose() * mf;
-  const Eigen::VectorXd rhs = -(mf.transpose() * (m * fixed));
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(normal);
+  Triplets trip;
+  for (uint32_t i = 0; i < uint32_t(n); ++i)
+    if (!nb.of(i).empty()) add_vertex_row(i, nb.of(i), rest, trip);
+  Triplets free_trip;
+  free_trip.reserve(trip.size());
+  Eigen::VectorXcd b = Eigen::VectorXcd::Zero(n);
+  for (const Eigen::Triplet<Complex>& t : trip) {
+    const int c = free_index[size_t(t.col())];
+    if (c >= 0) {
+      free_trip.emplace_back(t.row(), c, t.value());
+    } else {
+      b(t.row()) += t.value() * fixed[size_t(t.col())];
+    }
+  }
+  Eigen::SparseMatrix<Complex> mf(n, f);
+  mf.setFromTriplets(free_trip.begin(), free_trip.end());
+  const Eigen::SparseMatrix<Complex> normal = mf.adjoint() * mf;
+  const Eigen::VectorXcd rhs = -(mf.adjoint() * b);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<Complex>> solver(normal);
   if (solver.info() != Eigen::Success) return internal_error("laplacian_align: singular system");
-  const Eigen::VectorXd x = solver.solve(rhs);
+  const Eigen::VectorXcd x = solver.solve(rhs);
   if (solver.info() != Eigen::Success || !x.allFinite())
     return internal_error("laplacian_align: solve failed");
-  for (int v = 0; v < n; ++v) {
-    if (free_index[size_t(v)] >= 0) out[size_t(v)].x() = x(free_index[size_t(v)]);
-    if (free_index[size_t(v + n)] >= 0) out[size_t(v)].y() = x(free_index[size_t(v + n)]);
-  }
+  for (int v = 0; v < n; ++v)
+    if (free_index[size_t(v)] >= 0) {
+      const Complex w = x(free_index[size_t(v)]);
+      out[size_t(v)] = Vec2(w.real(), w.imag());
+    }
   return out;
 }
 

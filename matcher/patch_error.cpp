@@ -89,10 +89,15 @@ std::vector<OverlayPiece> overlay(std::span<const Vec2> source_uv, std::span<con
   for (uint32_t s = 0; s < source_tris.size(); ++s) {
     const std::array<Vec2, 3> sc = corners(source_uv, source_tris[s]);
     if (!(signed_area(sc[0], sc[1], sc[2]) > 0.0)) continue;  // folded: no area to carry
-    grid.candidates(sc[0].cwiseMin(sc[1]).cwiseMin(sc[2]), sc[0].cwiseMax(sc[1]).cwiseMax(sc[2]),
-                    cand);
+    const Vec2 lo = sc[0].cwiseMin(sc[1]).cwiseMin(sc[2]);
+    const Vec2 hi = sc[0].cwiseMax(sc[1]).cwiseMax(sc[2]);
+    grid.candidates(lo, hi, cand);
     for (uint32_t t : cand) {
       const std::array<Vec2, 3> tc = corners(target_uv, target_tris[t]);
+      // Disjoint bounding boxes share no area: skip the clipping.
+      const Vec2 tlo = tc[0].cwiseMin(tc[1]).cwiseMin(tc[2]);
+      const Vec2 thi = tc[0].cwiseMax(tc[1]).cwiseMax(tc[2]);
+      if ((tlo.array() > hi.array()).any() || (thi.array() < lo.array()).any()) continue;
       if (!(signed_area(tc[0], tc[1], tc[2]) > 0.0)) continue;
       const Polygon poly = clip_triangles(sc, tc);
       for (int k = 1; k + 1 < poly.n; ++k) {  // fan from corner 0
