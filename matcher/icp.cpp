@@ -30,10 +30,16 @@ class Target {
     vt_ = vertex_triangles(s);
     if (smooth) vertex_normals_ = vertex_normals(s);
     normals_.resize(s.triangle_count());
+    spheres_.resize(s.triangle_count());
     for (uint32_t t = 0; t < s.triangle_count(); ++t) {
       const Vec3 c = s.triangle_cross(t);
       normals_[t] = c.squaredNorm() > 0 ? Vec3(c.normalized()) : Vec3::Zero();
+      const Vec3 centre = (s.corner(t, 0) + s.corner(t, 1) + s.corner(t, 2)) / 3.0;
+      double radius = 0;
+      for (int k = 0; k < 3; ++k) radius = std::max(radius, (s.corner(t, k) - centre).norm());
+      spheres_[t] = {centre, radius};
     }
+    visited_.assign(s.triangle_count(), 0);
     const ManifoldFlags f = manifold_flags(s.triangles, s.vertex_count());
     boundary_vertex_ = f.vertex_on_boundary;
     mark_boundary_edges();
@@ -52,12 +58,11 @@ class Target {
     double d2[32];
     const size_t n = tree_.knnSearch(p.data(), size_t(std::clamp(k, 1, 32)), idx, d2);
     Hit best;
-    uint32_t seen[64];
-    size_t seen_count = 0;
+    if (++epoch_ == 0) std::fill(visited_.begin(), visited_.end(), 0), epoch_ = 1;
     for (size_t i = 0; i < n; ++i)
       for (uint32_t t : vt_.of(idx[i])) {
-        if (std::find(seen, seen + seen_count, t) != seen + seen_count) continue;
-        if (seen_count < 64) seen[seen_count++] = t;
+        if (visited_[t] == epoch_) continue;
+        visited_[t] = epoch_;
         consider(p, t, best);
       }
     return best;
@@ -75,6 +80,9 @@ class Target {
  private:
   void consider(const Vec3& p, uint32_t t, Hit& best) const {
     if (normals_[t].squaredNorm() == 0) return;  // zero-area triangle: no plane to fit
+    // No point of the triangle is nearer than its bounding sphere.
+    const Sphere& sphere = spheres_[t];
+    if ((p - sphere.centre).norm() - sphere.radius >= best.distance) return;
     const Vec3 a = s_.corner(t, 0), b = s_.corner(t, 1), c = s_.corner(t, 2);
     const TriangleProjection proj = project_on_triangle(p, a, b, c);
     const int feature = proj.feature;
@@ -112,6 +120,14 @@ class Target {
   std::vector<Vec3> vertex_normals_;
   std::vector<uint8_t> boundary_vertex_;
   std::vector<uint8_t> boundary_edges_;
+  struct Sphere {
+    Vec3 centre;
+    double radius;
+  };
+  std::vector<Sphere> spheres_;  // per triangle: centroid and the farthest corner's distance
+  // Triangles already considered in the current query (epoch stamps; one query at a time).
+  mutable std::vector<uint32_t> visited_;
+  mutable uint32_t epoch_ = 0;
 };
 
 struct Pair {

@@ -17,6 +17,27 @@ namespace {
 
 constexpr uint32_t kNone = UINT32_MAX;
 
+// A parent-indexed map (vertex or triangle -> value, kNone when unset) whose reset costs only
+// the entries set since: the probes of one extraction share it instead of hashing.
+class ScratchMap {
+ public:
+  explicit ScratchMap(size_t n) : value_(n, kNone) {}
+  uint32_t get(uint32_t k) const { return value_[k]; }
+  bool has(uint32_t k) const { return value_[k] != kNone; }
+  void set(uint32_t k, uint32_t v) {
+    if (value_[k] == kNone) touched_.push_back(k);
+    value_[k] = v;
+  }
+  void clear() {
+    for (uint32_t k : touched_) value_[k] = kNone;
+    touched_.clear();
+  }
+
+ private:
+  std::vector<uint32_t> value_;
+  std::vector<uint32_t> touched_;
+};
+
 // Geodesic growth state over the parent (dense arrays: O(V + F) per extraction).
 struct Growth {
   std::vector<double> distance;       // per parent vertex
@@ -82,20 +103,20 @@ void for_edge_neighbours(const Surface& parent, const PatchContext& ctx, uint32_
 
 // Fills enclosed holes: parent regions of at most max_hole_triangles usable triangles,
 // bounded by patch triangles only (no parent boundary, no excluded triangle on the way).
+// `state` (per parent triangle, cleared on return): 1 patch, 2 outside, 3 filled.
 uint32_t fill_holes(const Surface& parent, const PatchContext& ctx,
                     std::span<const uint8_t> excluded, uint32_t limit,
-                    std::vector<uint32_t>& tris) {
-  std::unordered_map<uint32_t, uint8_t> state;  // 1 patch, 2 outside, 3 filled
-  for (uint32_t t : tris) state[t] = 1;
+                    std::vector<uint32_t>& tris, ScratchMap& state) {
+  for (uint32_t t : tris) state.set(t, 1);
   uint32_t holes = 0;
   const size_t original = tris.size();
   for (size_t i = 0; i < original; ++i) {
     const Tri& tri = parent.triangles[tris[i]];
     for (int k = 0; k < 3; ++k) {
       for_edge_neighbours(parent, ctx, tris[i], tri[k], tri[(k + 1) % 3], [&](uint32_t start) {
-        if (state.count(start)) return;
+        if (state.has(start)) return;
         std::vector<uint32_t> region{start};
-        state[start] = 2;
+        state.set(start, 2);
         bool enclosed = usable(excluded, start);
         for (size_t r = 0; r < region.size() && enclosed; ++r) {
           const uint32_t t = region[r];
@@ -104,9 +125,8 @@ uint32_t fill_holes(const Surface& parent, const PatchContext& ctx,
             int neighbours = 0;
             for_edge_neighbours(parent, ctx, t, rt[e], rt[(e + 1) % 3], [&](uint32_t u) {
               ++neighbours;
-              auto it = state.find(u);
-              if (it != state.end()) {
-                if (it->second == 2 && std::find(region.begin(), region.end(), u) == region.end())
+              if (state.has(u)) {
+                if (state.get(u) == 2 && std::find(region.begin(), region.end(), u) == region.end())
                   enclosed = false;
                 return;
               }
@@ -114,7 +134,7 @@ uint32_t fill_holes(const Surface& parent, const PatchContext& ctx,
                 enclosed = false;
                 return;
               }
-              state[u] = 2;
+              state.set(u, 2);
               region.push_back(u);
             });
             if (neighbours == 0) enclosed = false;  // the parent's own boundary
@@ -123,38 +143,48 @@ uint32_t fill_holes(const Surface& parent, const PatchContext& ctx,
         if (!enclosed) return;
         ++holes;
         for (uint32_t u : region) {
-          state[u] = 3;
+          state.set(u, 3);
           tris.push_back(u);
         }
       });
     }
   }
+  state.clear();
   return holes;
+}
+
+// local_patch with caller-owned scratch maps (parent vertex -> local vertex, parent triangle
+// -> seen), cleared on return.
+Patch build_local_patch(const Surface& parent, std::span<const uint32_t> tris,
+                        ScratchMap& local, ScratchMap& seen) {
+  Patch p;
+  for (uint32_t t : tris) {
+    if (seen.has(t)) continue;
+    seen.set(t, 1);
+    Tri lt{};
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = parent.triangles[t][k];
+      if (!local.has(v)) {
+        local.set(v, uint32_t(p.vertex_ids.size()));
+        p.vertex_ids.push_back(v);
+        p.mesh.positions.push_back(parent.positions[v]);
+      }
+      lt[k] = local.get(v);
+    }
+    p.mesh.triangles.push_back(lt);
+    p.triangle_ids.push_back(t);
+  }
+  local.clear();
+  seen.clear();
+  p.area = p.mesh.area();
+  return p;
 }
 
 }  // namespace
 
 Patch local_patch(const Surface& parent, std::span<const uint32_t> tris) {
-  Patch p;
-  std::unordered_map<uint32_t, uint32_t> local;
-  std::unordered_map<uint32_t, uint8_t> seen;
-  for (uint32_t t : tris) {
-    if (!seen.emplace(t, 1).second) continue;
-    Tri lt{};
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t v = parent.triangles[t][k];
-      auto [it, fresh] = local.emplace(v, uint32_t(p.vertex_ids.size()));
-      if (fresh) {
-        p.vertex_ids.push_back(v);
-        p.mesh.positions.push_back(parent.positions[v]);
-      }
-      lt[k] = it->second;
-    }
-    p.mesh.triangles.push_back(lt);
-    p.triangle_ids.push_back(t);
-  }
-  p.area = p.mesh.area();
-  return p;
+  ScratchMap local(parent.vertex_count()), seen(parent.triangle_count());
+  return build_local_patch(parent, tris, local, seen);
 }
 
 namespace {
@@ -185,8 +215,8 @@ uint32_t fan_groups(const Surface& m, std::span<const uint32_t> fan, uint32_t v,
 }
 
 // Marks the triangles to drop at nonmanifold vertices: all fan groups but the largest.
-void drop_small_fans(const Surface& m, const ManifoldFlags& f, std::vector<uint8_t>& drop) {
-  const Adjacency vt = vertex_triangles(m);
+void drop_small_fans(const Surface& m, const Adjacency& vt, const ManifoldFlags& f,
+                     std::vector<uint8_t>& drop) {
   std::vector<uint32_t> group;
   for (uint32_t v = 0; v < m.vertex_count(); ++v) {
     if (!f.vertex_nonmanifold[v]) continue;
@@ -201,9 +231,8 @@ void drop_small_fans(const Surface& m, const ManifoldFlags& f, std::vector<uint8
 }
 
 // Local triangles edge-connected to triangle `start` (not crossing dropped ones).
-std::vector<uint8_t> edge_component(const Surface& m, uint32_t start,
+std::vector<uint8_t> edge_component(const Surface& m, const Adjacency& vt, uint32_t start,
                                     const std::vector<uint8_t>& drop) {
-  const Adjacency vt = vertex_triangles(m);
   std::vector<uint8_t> in(m.triangle_count(), 0);
   std::vector<uint32_t> stack{start};
   in[start] = 1;
@@ -236,10 +265,11 @@ std::vector<uint32_t> trim_round(const Patch& p, uint32_t seed_local) {
     const bool repeated = tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2];
     drop[t] = f.triangle_on_nonmanifold_edge[t] || repeated;
   }
-  drop_small_fans(p.mesh, f, drop);
+  const Adjacency vt = vertex_triangles(p.mesh);
+  drop_small_fans(p.mesh, vt, f, drop);
   std::vector<uint32_t> kept;
   if (drop[seed_local]) return kept;
-  const std::vector<uint8_t> in = edge_component(p.mesh, seed_local, drop);
+  const std::vector<uint8_t> in = edge_component(p.mesh, vt, seed_local, drop);
   for (size_t t = 0; t < in.size(); ++t)
     if (in[t]) kept.push_back(p.triangle_ids[t]);
   return kept;
@@ -265,19 +295,26 @@ PatchReject reject_reason(const ManifoldReport& r) {
 }
 
 // The ordered boundary loop of a manifold patch with one loop; empty if it does not close.
+// Boundary edges are the undirected edges met once (sorted keys, no hashing).
 std::vector<uint32_t> ordered_loop(const Surface& m) {
-  std::unordered_map<uint64_t, int> count;  // undirected edge -> triangles
   auto key = [](uint32_t a, uint32_t b) {
     return uint64_t(std::min(a, b)) << 32 | std::max(a, b);
   };
+  std::vector<uint64_t> keys;
+  keys.reserve(3 * m.triangle_count());
   for (const Tri& t : m.triangles)
-    for (int k = 0; k < 3; ++k) ++count[key(t[k], t[(k + 1) % 3])];
+    for (int k = 0; k < 3; ++k) keys.push_back(key(t[k], t[(k + 1) % 3]));
+  std::sort(keys.begin(), keys.end());
+  auto once = [&](uint64_t e) {
+    const auto [lo, hi] = std::equal_range(keys.begin(), keys.end(), e);
+    return hi - lo == 1;
+  };
   std::vector<uint32_t> next(m.vertex_count(), kNone);
   uint32_t start = kNone;
   size_t edges = 0;
   for (const Tri& t : m.triangles)
     for (int k = 0; k < 3; ++k)
-      if (count[key(t[k], t[(k + 1) % 3])] == 1) {
+      if (once(key(t[k], t[(k + 1) % 3]))) {
         next[t[k]] = t[(k + 1) % 3];
         start = std::min(start, t[k]);
         ++edges;
@@ -326,13 +363,15 @@ class Candidate {
  public:
   Candidate(const Surface& parent, const PatchContext& ctx, std::span<const uint8_t> excluded,
             const PatchOptions& opt, uint32_t seed_triangle)
-      : parent_(parent), ctx_(ctx), excluded_(excluded), opt_(opt), seed_(seed_triangle) {}
+      : parent_(parent), ctx_(ctx), excluded_(excluded), opt_(opt), seed_(seed_triangle),
+        vertex_map_(parent.vertex_count()), triangle_map_(parent.triangle_count()) {}
 
-  Patch make(std::span<const uint32_t> grown) const {
+  Patch make(std::span<const uint32_t> grown) {
     std::vector<uint32_t> tris(grown.begin(), grown.end());
     uint32_t holes = 0;
-    if (opt_.trim) holes = fill_holes(parent_, ctx_, excluded_, opt_.max_hole_triangles, tris);
-    Patch p = local_patch(parent_, tris);
+    if (opt_.trim)
+      holes = fill_holes(parent_, ctx_, excluded_, opt_.max_hole_triangles, tris, triangle_map_);
+    Patch p = build_local_patch(parent_, tris, vertex_map_, triangle_map_);
     bool validated = false;  // p.reject is up to date
     for (int round = 0; opt_.trim && round < 8; ++round) {
       validated = true;
@@ -341,7 +380,7 @@ class Candidate {
       if (seed_local == kNone) break;
       const std::vector<uint32_t> kept = trim_round(p, seed_local);
       if (kept.empty() || kept.size() == p.triangle_ids.size()) break;  // no progress
-      p = local_patch(parent_, kept);
+      p = build_local_patch(parent_, kept, vertex_map_, triangle_map_);
       validated = false;
     }
     if (!validated) validate_patch(p);
@@ -356,6 +395,7 @@ class Candidate {
   std::span<const uint8_t> excluded_;
   const PatchOptions& opt_;
   uint32_t seed_;
+  ScratchMap vertex_map_, triangle_map_;  // shared by the probes of one extraction
 };
 
 }  // namespace
@@ -422,7 +462,7 @@ StatusOr<Patch> extract_patch(const Surface& parent, const PatchContext& context
     return p;
   }
   const Growth g = grow(parent, context, seed, options, excluded);
-  const Candidate whole(parent, context, excluded, options, seed.triangle);
+  Candidate whole(parent, context, excluded, options, seed.triangle);
   p = whole.make(g.triangles);
   if (!p.valid() && options.trim && options.shrink_to_disk) {
     // The largest disk among the growth's prefixes, by bisection: a patch that wrapped around
