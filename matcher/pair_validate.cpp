@@ -94,9 +94,8 @@ PairValidation validate_pair(const PairPlanar& source, const PairPlanar& target,
   if (v.outside_points > 0 || v.boundary_crossings > 0)
     return v.reject = PairReject::kSourceOutsideTarget, v;
   std::vector<char> used(target.surface->triangle_count(), 0);
-  for (const OverlayPiece& piece :
-       overlay(source.uv, source.surface->triangles, target.uv, target.surface->triangles))
-    used[piece.target_triangle] = 1;
+  v.overlay = overlay(source.uv, source.surface->triangles, target.uv, target.surface->triangles);
+  for (const OverlayPiece& piece : v.overlay) used[piece.target_triangle] = 1;
   for (uint32_t t = 0; t < used.size(); ++t)
     if (used[t]) v.necessary_target_triangles.push_back(t);
   return v;

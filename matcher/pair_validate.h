@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "matcher/parameterize.h"
+#include "matcher/patch_error.h"
 
 namespace mc::match {
 
@@ -34,6 +35,7 @@ struct PairValidation {
   uint32_t outside_points = 0;      // source boundary vertices/midpoints outside the target
   uint32_t boundary_crossings = 0;  // source/target boundary edges properly crossing
   std::vector<uint32_t> necessary_target_triangles;  // check 4 (ascending); filled when valid
+  std::vector<OverlayPiece> overlay;  // the merged parametrization check 4 used; when valid
   bool valid() const { return reject == PairReject::kNone; }
 };
 

@@ -113,8 +113,19 @@ StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> so
                                  const Surface& target, std::span<const Vec2> target_uv) {
   MC_RETURN_IF_ERROR(check_pair(source, source_uv, "source"));
   MC_RETURN_IF_ERROR(check_pair(target, target_uv, "target"));
-  const std::vector<OverlayPiece> pieces =
-      overlay(source_uv, source.triangles, target_uv, target.triangles);
+  return patch_error(source, source_uv, target, target_uv,
+                     overlay(source_uv, source.triangles, target_uv, target.triangles));
+}
+
+StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
+                                 const Surface& target, std::span<const Vec2> target_uv,
+                                 std::span<const OverlayPiece> pieces) {
+  MC_RETURN_IF_ERROR(check_pair(source, source_uv, "source"));
+  MC_RETURN_IF_ERROR(check_pair(target, target_uv, "target"));
+  for (const OverlayPiece& piece : pieces)
+    if (piece.source_triangle >= source.triangle_count() ||
+        piece.target_triangle >= target.triangle_count())
+      return invalid_argument("patch_error: overlay piece indexes a missing triangle");
   PatchError e;
   e.target_used.assign(target.triangle_count(), 0);
   e.pieces = pieces.size();

@@ -60,4 +60,10 @@ struct PatchError {
 StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
                                  const Surface& target, std::span<const Vec2> target_uv);
 
+// The same from a merged parametrization computed before (validate_pair's); its pieces must
+// index these triangles and lie in these uv coordinates.
+StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
+                                 const Surface& target, std::span<const Vec2> target_uv,
+                                 std::span<const OverlayPiece> pieces);
+
 }  // namespace mc::match

@@ -94,6 +94,11 @@ Status trim_target(const Surface& target_mesh, PatchPair& pair) {
   for (uint32_t t : keep) parent_ids.push_back(pair.target.triangle_ids[t]);
   MC_ASSIGN_OR_RETURN(Patch trimmed, patch_from_triangles(target_mesh, parent_ids));
   if (!trimmed.valid()) return Status::ok_status();  // not a disk: keep the whole target
+  // Trimmed triangle i is keep[i]: renumber the merged parametrization's target side.
+  std::vector<uint32_t> renumber(pair.target.mesh.triangle_count(), UINT32_MAX);
+  for (uint32_t i = 0; i < keep.size(); ++i) renumber[keep[i]] = i;
+  for (OverlayPiece& piece : pair.validation.overlay)
+    piece.target_triangle = renumber[piece.target_triangle];
   std::unordered_map<uint32_t, uint32_t> local;  // parent vertex -> old local vertex
   for (uint32_t v = 0; v < pair.target.vertex_ids.size(); ++v) local[pair.target.vertex_ids[v]] = v;
   std::vector<Vec2> uv(trimmed.vertex_ids.size());
@@ -246,8 +251,11 @@ StatusOr<PatchPair> match_impl(const Surface& source_mesh, const PatchContext& s
   }
   if (!pair.valid) return pair;
   lap = Lap();
+  // The merged parametrization of check 4 is the error's too (§4.3): computed once.
+  const std::vector<OverlayPiece> pieces = std::move(pair.validation.overlay);
+  pair.validation.overlay.clear();
   MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv,
-                                              pair.target.mesh, pair.target_param.uv));
+                                              pair.target.mesh, pair.target_param.uv, pieces));
   lap.to(pair.timings.error);
   if (options.build_map) {
     MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,

@@ -30,8 +30,10 @@ StatusOr<bool> finish_pair(PatchPair& pair, const PairOptions& options) {
                                   {&pair.target.mesh, pair.target_param.uv, pair.target_param.boundary},
                                   tol);
   if (!pair.validation.valid()) return false;
+  const std::vector<OverlayPiece> pieces = std::move(pair.validation.overlay);
+  pair.validation.overlay.clear();
   MC_ASSIGN_OR_RETURN(pair.error, patch_error(pair.source_aligned, pair.aligned.uv, pair.target.mesh,
-                                              pair.target_param.uv));
+                                              pair.target_param.uv, pieces));
   MC_ASSIGN_OR_RETURN(PatchMap map, PatchMap::create(pair.aligned.uv, pair.source.mesh.triangles,
                                                      pair.target_param.uv, pair.target.mesh.triangles));
   pair.map.emplace(std::move(map));

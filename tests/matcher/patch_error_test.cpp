@@ -100,6 +100,26 @@ TEST(PatchError, DirectionInvariant) {
   EXPECT_NEAR(fwd->source_coverage, 1.0, 1e-9);
 }
 
+TEST(PatchError, PrecomputedOverlayGivesTheSameError) {
+  // The pair matcher passes validation's merged parametrization instead of a second overlay.
+  auto f = test::nested_grids(9, 12, test::wave,
+                              [](double x, double y) { return test::wave(x, y) + 0.05 * x * y; });
+  const std::vector<OverlayPiece> pieces =
+      overlay(f.source_uv, f.source.triangles, f.target_uv, f.target.triangles);
+  auto direct = patch_error(f.source, f.source_uv, f.target, f.target_uv);
+  auto reused = patch_error(f.source, f.source_uv, f.target, f.target_uv, pieces);
+  ASSERT_TRUE(direct.ok() && reused.ok());
+  EXPECT_EQ(reused->pieces, direct->pieces);
+  EXPECT_EQ(reused->e_source, direct->e_source);
+  EXPECT_EQ(reused->e_target, direct->e_target);
+  EXPECT_EQ(reused->e_tot_relative, direct->e_tot_relative);
+  // A piece naming a triangle the target lacks is refused, not read out of bounds.
+  std::vector<OverlayPiece> bad = pieces;
+  bad.back().target_triangle = uint32_t(f.target.triangle_count());
+  EXPECT_EQ(patch_error(f.source, f.source_uv, f.target, f.target_uv, bad).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(PatchError, RejectsMismatchedInput) {
   auto f = test::nested_grids(3, 4, nullptr, nullptr);
   std::vector<Vec2> short_uv(f.source_uv.begin(), f.source_uv.end() - 1);
