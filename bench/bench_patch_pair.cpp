@@ -189,8 +189,9 @@ int main(int argc, char** argv) {
               fa.c_str(), fb.c_str(), a.triangle_count(), b.triangle_count(), triangles);
   bench_pairs(a, b, seeds, o, "pair (mean_value)");
   if (quick) return 0;
-  for (ParamMethod m : {ParamMethod::kTutte, ParamMethod::kCgalDiscreteAuthalic,
-                        ParamMethod::kCgalLscm, ParamMethod::kCgalArap}) {
+  for (ParamMethod m : {ParamMethod::kTutte, ParamMethod::kSymmetricMeanValue,
+                        ParamMethod::kCgalDiscreteAuthalic, ParamMethod::kCgalLscm,
+                        ParamMethod::kCgalArap}) {
     o.param = {m, ParamMethod::kMeanValue};
     bench_pairs(a, b, seeds, o, (std::string("pair (") + std::string(param_method_name(m)) + ")").c_str());
   }

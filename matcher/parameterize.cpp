@@ -20,6 +20,7 @@
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
 #include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 
 #include <algorithm>
@@ -35,6 +36,7 @@ std::string_view param_method_name(ParamMethod m) {
   switch (m) {
     case ParamMethod::kTutte: return "tutte";
     case ParamMethod::kMeanValue: return "mean_value";
+    case ParamMethod::kSymmetricMeanValue: return "symmetric_mean_value";
     case ParamMethod::kCgalDiscreteAuthalic: return "cgal_discrete_authalic";
     case ParamMethod::kCgalDiscreteConformal: return "cgal_discrete_conformal";
     case ParamMethod::kCgalMeanValue: return "cgal_mean_value";
@@ -114,22 +116,65 @@ double half_angle_tan(const Vec3& a, const Vec3& b, const Vec3& c) {
   return denom > 0.0 ? cross / denom : 1e12;
 }
 
-// Own fixed-border barycentric mapping: boundary on a circle, uniform (Tutte) or mean-value
-// (Floater) weights.
+enum class Weights { kUniform, kMeanValue, kSymmetricMeanValue };
+
+// Own fixed-border barycentric mapping: boundary on a circle, uniform (Tutte), mean-value
+// (Floater) or symmetric mean-value weights.
 StatusOr<std::vector<Vec2>> barycentric_map(const Surface& s, std::span<const uint32_t> loop,
-                                            bool mean_value) {
+                                            Weights kind) {
   std::vector<Vec2> uv(s.vertex_count(), Vec2::Zero());
   std::vector<uint8_t> on_border(s.vertex_count(), 0);
   const std::vector<Vec2> border = circle_border(s, loop);
   for (size_t i = 0; i < loop.size(); ++i) uv[loop[i]] = border[i], on_border[loop[i]] = 1;
   const CornerWeights weights = [&](uint32_t i, uint32_t j, uint32_t l) -> std::array<double, 2> {
-    if (!mean_value) return {0.5, 0.5};  // each interior edge is seen twice: 1/2 per side
+    if (kind == Weights::kUniform) return {0.5, 0.5};  // each interior edge is seen twice
     const Vec3 &pi = s.positions[i], &pj = s.positions[j], &pl = s.positions[l];
-    const double tan_half = half_angle_tan(pi, pj, pl);
-    return {tan_half / std::max((pj - pi).norm(), 1e-300),
-            tan_half / std::max((pl - pi).norm(), 1e-300)};
+    const double tan_i = half_angle_tan(pi, pj, pl);
+    const double len_ij = std::max((pj - pi).norm(), 1e-300);
+    const double len_il = std::max((pl - pi).norm(), 1e-300);
+    if (kind == Weights::kMeanValue) return {tan_i / len_ij, tan_i / len_il};
+    // Symmetric: edge (i, j) of this triangle gets half of the half-angle tangents at both of
+    // its ends, the same value the corner at j adds to (j, i).
+    const double tan_j = half_angle_tan(pj, pl, pi), tan_l = half_angle_tan(pl, pi, pj);
+    return {0.5 * (tan_i + tan_j) / len_ij, 0.5 * (tan_i + tan_l) / len_il};
   };
   return barycentric_embedding(std::move(uv), on_border, s.triangles, weights, "parametrization");
+}
+
+// Exactly symmetric values (up to rounding of the summed weights).
+bool is_symmetric(const Eigen::SparseMatrix<double>& a) {
+  const Eigen::SparseMatrix<double> t = a.transpose();
+  const Eigen::SparseMatrix<double> d = a - t;
+  double largest = 0.0, skew = 0.0;
+  for (int k = 0; k < a.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(a, k); it; ++it)
+      largest = std::max(largest, std::abs(it.value()));
+  for (int k = 0; k < d.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(d, k); it; ++it)
+      skew = std::max(skew, std::abs(it.value()));
+  return skew <= 1e-12 * largest;
+}
+
+// The barycentric system: positive weights make it an irreducibly diagonally dominant
+// M-matrix, symmetric ones a positive definite one.
+StatusOr<Eigen::MatrixXd> solve_weights_system(const Eigen::SparseMatrix<double>& a,
+                                               const Eigen::MatrixXd& rhs,
+                                               std::string_view context) {
+  Eigen::MatrixXd x;
+  if (is_symmetric(a)) {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
+    if (solver.info() != Eigen::Success)
+      return internal_error(std::string(context) + ": singular system");
+    x = solver.solve(rhs);
+  } else {
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
+    solver.compute(a);
+    if (solver.info() != Eigen::Success)
+      return internal_error(std::string(context) + ": singular system");
+    x = solver.solve(rhs);
+  }
+  if (!x.allFinite()) return internal_error(std::string(context) + ": solve failed");
+  return x;
 }
 
 }  // namespace
@@ -168,13 +213,7 @@ StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
   for (int32_t i = 0; i < m; ++i) trip.emplace_back(i, i, diag[size_t(i)]);
   Eigen::SparseMatrix<double> a(m, m);
   a.setFromTriplets(trip.begin(), trip.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
-  solver.compute(a);
-  if (solver.info() != Eigen::Success)
-    return internal_error(std::string(context) + ": singular system");
-  const Eigen::MatrixXd x = solver.solve(rhs);
-  if (solver.info() != Eigen::Success || !x.allFinite())
-    return internal_error(std::string(context) + ": solve failed");
+  MC_ASSIGN_OR_RETURN(const Eigen::MatrixXd x, solve_weights_system(a, rhs, context));
   for (size_t v = 0; v < n; ++v)
     if (index[v] >= 0) uv[v] = x.row(index[v]).transpose();
   return uv;
@@ -218,8 +257,10 @@ StatusOr<std::vector<Vec2>> run_method(const Surface& s, std::span<const uint32_
                                        ParamMethod method) {
   using Border = smp::Circular_border_arc_length_parameterizer_3<CgalMesh>;
   switch (method) {
-    case ParamMethod::kTutte: return barycentric_map(s, loop, false);
-    case ParamMethod::kMeanValue: return barycentric_map(s, loop, true);
+    case ParamMethod::kTutte: return barycentric_map(s, loop, Weights::kUniform);
+    case ParamMethod::kMeanValue: return barycentric_map(s, loop, Weights::kMeanValue);
+    case ParamMethod::kSymmetricMeanValue:
+      return barycentric_map(s, loop, Weights::kSymmetricMeanValue);
     case ParamMethod::kCgalDiscreteAuthalic:
       return cgal_map(s, loop, smp::Discrete_authalic_parameterizer_3<CgalMesh, Border>());
     case ParamMethod::kCgalDiscreteConformal:

@@ -29,6 +29,10 @@ using Vec2 = Eigen::Vector2d;
 enum class ParamMethod {
   kTutte,                  // own: uniform weights, circular border (Tutte 1963)
   kMeanValue,              // own: Floater mean-value weights, circular border (default)
+  // own: mean-value weights averaged over both ends of each edge, circular border. Positive,
+  // so still injective (Floater 2003 needs positive weights, not coordinates); symmetric, so
+  // the solve is a Cholesky factorization instead of an LU.
+  kSymmetricMeanValue,
   kCgalDiscreteAuthalic,   // CGAL, circular border
   kCgalDiscreteConformal,  // CGAL, circular border
   kCgalMeanValue,          // CGAL, circular border
@@ -36,7 +40,7 @@ enum class ParamMethod {
   kCgalArap,               // CGAL, free border, LSCM initialisation
 };
 inline constexpr ParamMethod kAllParamMethods[] = {
-    ParamMethod::kTutte,          ParamMethod::kMeanValue,
+    ParamMethod::kTutte,          ParamMethod::kMeanValue, ParamMethod::kSymmetricMeanValue,
     ParamMethod::kCgalDiscreteAuthalic, ParamMethod::kCgalDiscreteConformal,
     ParamMethod::kCgalMeanValue,  ParamMethod::kCgalLscm,
     ParamMethod::kCgalArap};
@@ -62,7 +66,8 @@ struct Parametrization {
 // alignment's fallback: every free vertex v solves sum_j w_vj (u_j - u_v) = 0, vertices with
 // `fixed[v]` keep `uv[v]`. `corner_weights(i, j, l)` gives, for the corner at i of a triangle
 // (i, j, l), the weights it adds to the edges (i, j) and (i, l). Returns `uv` with the free
-// vertices solved; `context` prefixes the error of a singular system.
+// vertices solved; `context` prefixes the error of a singular system. Symmetric weights
+// (w_ij == w_ji) are solved by sparse Cholesky (LDLT), others by sparse LU.
 using CornerWeights = std::function<std::array<double, 2>(uint32_t i, uint32_t j, uint32_t l)>;
 StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
                                                   std::span<const uint8_t> fixed,
