@@ -86,6 +86,57 @@ std::vector<uint32_t> irregular_edge_vertices(const std::vector<Triangle>& trian
   return out;
 }
 
+// The largest distance to the surface of `to` from the points of a triangular grid over the
+// triangle (a, b, c) with `n` intervals per side (n = 2: corners and edge midpoints).
+double triangle_distance(const Vec3& a, const Vec3& b, const Vec3& c,
+                         const match::ClosestPointFinder& to, int n) {
+  double out = to.closest((a + b + c) / 3.0).distance;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j)
+      out = std::max(out, to.closest(a + (b - a) * (i / double(n)) + (c - a) * (j / double(n))).distance);
+  return out;
+}
+
+// Seam and remainder triangles (those from index `first_seam` on) can be large (a fill triangle
+// spans the gap between two boundaries): they are checked on a finer grid than the others.
+constexpr int kGrid = 2, kSeamGrid = 8;
+
+double largest_grid_distance(const Surface& from, const match::ClosestPointFinder& to,
+                             size_t first_seam) {
+  double out = 0.0;
+  for (size_t f = 0; f < from.triangle_count(); ++f) {
+    const match::Tri& t = from.triangles[f];
+    out = std::max(out, triangle_distance(from.positions[t[0]], from.positions[t[1]],
+                                          from.positions[t[2]], to,
+                                          f < first_seam ? kGrid : kSeamGrid));
+  }
+  return out;
+}
+
+// Vertices whose triangles form more than one fan (a pinch: two sheets touching at a point).
+// Triangles are oriented; where a directed edge is used twice, irregular_edge_vertices() tells.
+template <typename Tri>
+std::vector<uint32_t> pinched_vertices(const std::vector<Tri>& triangles) {
+  std::unordered_map<uint32_t, std::unordered_map<uint32_t, uint32_t>> link;  // v: b -> c
+  for (const Tri& t : triangles)
+    for (int k = 0; k < 3; ++k)
+      link[t[size_t(k)]].emplace(t[size_t((k + 1) % 3)], t[size_t((k + 2) % 3)]);
+  std::vector<uint32_t> out;
+  for (const auto& [v, next] : link) {
+    size_t steps = 0;
+    uint32_t at = next.begin()->first;
+    do {
+      auto it = next.find(at);
+      if (it == next.end()) break;
+      at = it->second;
+      ++steps;
+    } while (at != next.begin()->first && steps <= next.size());
+    if (steps < next.size()) out.push_back(v);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 // Splits the triangles in `tris` (all incident to vertex v) into fans connected through edges
 // at v; returns the fan id per entry.
 std::vector<uint32_t> fans_at(uint32_t v, std::span<const uint32_t> tris,
@@ -108,8 +159,8 @@ std::vector<uint32_t> fans_at(uint32_t v, std::span<const uint32_t> tris,
 // false when a vertex has two outgoing boundary edges. `interior_only`: skip edges that have
 // no opposite triangle in the whole surface either (the surface's own boundary).
 bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uint8_t> in_set,
-                   size_t vertex_count, bool interior_only,
-                   std::unordered_map<uint32_t, uint32_t>& next) {
+                   bool interior_only, std::unordered_map<uint32_t, uint32_t>& next,
+                   uint32_t* pinched = nullptr) {
   std::unordered_map<uint64_t, uint32_t> in_directed, all_directed;
   for (size_t f = 0; f < triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) {
@@ -117,13 +168,15 @@ bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uin
       ++all_directed[key];
       if (in_set[f]) ++in_directed[key];
     }
-  (void)vertex_count;
   next.clear();
   for (const auto& [key, n] : in_directed) {
     const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
     if (in_directed.count(edge_key(b, a))) continue;
     if (interior_only && !all_directed.count(edge_key(b, a))) continue;
-    if (!next.emplace(a, b).second) return false;
+    if (!next.emplace(a, b).second) {
+      if (pinched) *pinched = a;
+      return false;
+    }
   }
   return true;
 }
@@ -184,6 +237,7 @@ class Planner {
   void initial_labels();
   bool clean_reuse();                // topology of the reused region; true if it changed
   bool clean_reuse_once();
+  bool drop_chords();
   Status place_vertices(bool* changed);  // residuals; drops what misses the surface
   Status fit_offsets(int iterations);    // normal residuals fitted to the new vertices
   StatusOr<DecodedFrame> decode_reuse() const;
@@ -191,6 +245,13 @@ class Planner {
   bool clean_remainder();
   // Builds the seam (snap and fill); on failure fills `bad` with reused vertices to drop.
   bool zip(const DecodedFrame& reused, std::vector<uint32_t>& bad);
+  void keep_snaps_monotone(const std::unordered_map<uint32_t, uint32_t>& a_next,
+                           const std::unordered_map<uint32_t, uint32_t>& b_next);
+  // The corners of the reused triangle closest to p (canonical indices), appended to `out`.
+  void add_near(const Vec3& p, std::vector<uint32_t>& out) const;
+  // Reused vertices (canonical) at edges of the planned frame (reused triangles, snapped
+  // remainder, fill) that are not met once in each direction; empty when the seam is closed.
+  std::vector<uint32_t> seam_conflicts(const DecodedFrame& reused) const;
   StatusOr<std::vector<uint8_t>> encode_remainder(const DecodedFrame& reused);
   bool fail(const char* why) {
     seam_failure_ = why;
@@ -199,6 +260,8 @@ class Planner {
   std::string seam_failure_;
   size_t t_irregular_edge_vertices_ = 0;  // of the new frame itself
   std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
+  std::unordered_set<uint32_t> t_pinched_;   // its vertices with several fans
+  size_t t_pinched_count_ = 0;
   void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
   StatusOr<std::vector<uint32_t>> far_reused_vertices(const DecodedFrame& decoded) const;
 
@@ -215,6 +278,7 @@ class Planner {
   std::vector<Vec3> t_normals_;
   std::optional<match::ClosestPointFinder> t_finder_;
   std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
+  std::vector<Triangle> a_triangles_;                  // its triangles (canonical indices)
   double step_ = 0, tol_ = 0, diag_ = 0;
   match::MatchResult match_;
   std::vector<PatchInfo> patches_;
@@ -249,6 +313,8 @@ Status Planner::prepare() {
   r_irregular_ = irregular_vertices(R_);
   t_irregular_ = irregular_vertices(T_);
   t_irregular_edge_vertices_ = irregular_edge_vertices(frame_.triangles).size();
+  for (uint32_t v : pinched_vertices(frame_.triangles)) t_pinched_.insert(v);
+  t_pinched_count_ = t_pinched_.size();
   for (const Triangle& t : frame_.triangles)
     for (int k = 0; k < 3; ++k) t_directed_.insert(edge_key(t[size_t(k)], t[size_t((k + 1) % 3)]));
   normals_ = reference_normals(ref_.mesh);
@@ -320,6 +386,7 @@ bool Planner::clean_reuse_once() {
       if (fan[i] != best) labels[tris[i]] = 0;
     changed = true;
   }
+  changed |= drop_chords();
   // Components of at least min_component_triangles.
   match::UnionFind uf = vertex_connected(labels);
   std::unordered_map<uint32_t, uint32_t> comp_size;
@@ -331,6 +398,46 @@ bool Planner::clean_reuse_once() {
       changed = true;
     }
   return changed;
+}
+
+// No interior edge of the reused region between two of its boundary vertices (a chord: a
+// neck one triangle wide, or an ear): the seam snaps remainder vertices onto boundary vertices,
+// and a remainder edge snapped onto both ends of a chord would lie over the reused triangles
+// there (an edge with three triangles). Of the two triangles on a chord, the one with more
+// corners on the boundary leaves the reuse (the lower index on a tie). True if one did.
+bool Planner::drop_chords() {
+  auto& labels = plan_.labels;
+  std::unordered_set<uint64_t> directed;
+  for (uint32_t f = 0; f < labels.size(); ++f)
+    if (labels[f])
+      for (int k = 0; k < 3; ++k)
+        directed.insert(edge_key(R_.triangles[f][size_t(k)], R_.triangles[f][size_t((k + 1) % 3)]));
+  std::vector<uint8_t> on_boundary(R_.vertex_count(), 0);
+  for (uint64_t e : directed)
+    if (!directed.count(edge_key(uint32_t(e & 0xffffffffu), uint32_t(e >> 32))))
+      on_boundary[size_t(e >> 32)] = on_boundary[size_t(e & 0xffffffffu)] = 1;
+  auto corners_on_boundary = [&](uint32_t f) {
+    int n = 0;
+    for (uint32_t v : R_.triangles[f]) n += on_boundary[v];
+    return n;
+  };
+  std::vector<uint32_t> drop;
+  for (uint32_t f = 0; f < labels.size(); ++f) {
+    if (!labels[f]) continue;
+    const match::Tri& t = R_.triangles[f];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (!on_boundary[a] || !on_boundary[b] || !directed.count(edge_key(b, a))) continue;
+      uint32_t other = kNone;  // the reused triangle across the chord
+      for (uint32_t g : r_vt_.of(a))
+        if (g != f && labels[g] && std::count(R_.triangles[g].begin(), R_.triangles[g].end(), b))
+          other = g;
+      const int mine = corners_on_boundary(f), theirs = other == kNone ? -1 : corners_on_boundary(other);
+      if (mine > theirs || (mine == theirs && f < other)) drop.push_back(f);
+    }
+  }
+  for (uint32_t f : drop) labels[f] = 0;
+  return !drop.empty();
 }
 
 // Residuals of every reused vertex; a patch codes along normals unless more than 2% of its
@@ -652,9 +759,10 @@ Status Planner::cover(const DecodedFrame& reused) {
   Surface A = match::surface_from_arrays(a.positions, a.triangles);
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder a_finder, match::ClosestPointFinder::build(A));
   a_finder_.emplace(std::move(a_finder));
+  a_triangles_ = a.triangles;
   std::unordered_map<uint32_t, uint32_t> next;
   std::vector<uint8_t> all(A.triangle_count(), 1);
-  boundary_next(A.triangles, all, A.vertex_count(), false, next);
+  boundary_next(A.triangles, all, false, next);
   std::unordered_set<uint64_t> boundary_edges;
   for (const auto& [p, q] : next) {
     boundary_edges.insert(edge_key(p, q));
@@ -746,6 +854,43 @@ bool clip_ears(std::vector<uint32_t> poly, const std::vector<Vec3>& pos,
   return true;
 }
 
+// Along a remainder loop the snapped targets must walk the reused loop against its direction
+// (the two regions face each other across the gap, each on the left of its own boundary). A
+// step forward along the reused loop would lay the remainder triangle over the reused one:
+// such a vertex snaps onto its predecessor's target instead (the remainder edge collapses).
+constexpr int kSnapWalk = 8;  // steps along the reused loop that count as "a short way"
+
+void Planner::keep_snaps_monotone(const std::unordered_map<uint32_t, uint32_t>& a_next,
+                                  const std::unordered_map<uint32_t, uint32_t>& b_next) {
+  std::unordered_map<uint32_t, uint32_t> a_prev;
+  for (const auto& [v, w] : a_next) a_prev.emplace(w, v);
+  auto steps = [](const std::unordered_map<uint32_t, uint32_t>& next, uint32_t from, uint32_t to) {
+    for (int k = 1; k <= kSnapWalk; ++k) {
+      auto it = next.find(from);
+      if (it == next.end()) return kSnapWalk + 1;
+      from = it->second;
+      if (from == to) return k;
+    }
+    return kSnapWalk + 1;
+  };
+  std::vector<uint32_t> starts;
+  for (const auto& [u, w] : b_next) starts.push_back(u);
+  std::sort(starts.begin(), starts.end());
+  std::unordered_set<uint32_t> seen;
+  for (uint32_t start : starts) {
+    if (seen.count(start)) continue;
+    for (uint32_t u = start;;) {
+      seen.insert(u);
+      auto it = b_next.find(u);
+      if (it == b_next.end() || it->second == start || seen.count(it->second)) break;
+      const uint32_t w = it->second;
+      const uint32_t su = snap_.at(u), sw = snap_.at(w);
+      if (su != sw && steps(a_next, su, sw) < steps(a_prev, su, sw)) snap_[w] = su;
+      u = w;
+    }
+  }
+}
+
 // The seam, by snapping and filling: every remainder vertex on a seam moves onto its nearest
 // reused boundary vertex (and is welded to it); what lies between the reused boundary and the
 // snapped remainder edges is a set of polygons whose corners are all reused vertices, traced
@@ -760,10 +905,15 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   std::vector<match::Tri> a_tris(a.triangles.begin(), a.triangles.end());
   std::vector<uint8_t> all(a_tris.size(), 1);
   std::unordered_map<uint32_t, uint32_t> a_next, b_next;
-  if (!boundary_next(a_tris, all, a.vertex_count(), false, a_next))
+  uint32_t pinched = kNone;
+  if (!boundary_next(a_tris, all, false, a_next, &pinched)) {
+    bad.push_back(pinched);
     return fail("reused boundary not simple");
-  if (!boundary_next(T_.triangles, in_b_, T_.vertex_count(), true, b_next))
+  }
+  if (!boundary_next(T_.triangles, in_b_, true, b_next, &pinched)) {
+    add_near(T_.positions[pinched], bad);
     return fail("remainder boundary not simple");
+  }
   b_tris_.clear();
   if (a_next.empty() && b_next.empty()) {
     for (uint32_t f = 0; f < T_.triangle_count(); ++f)
@@ -773,10 +923,7 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   if (a_next.empty()) {
     // The remainder's loops lie on a closed reused region (uncovered spots of a component
     // reused whole): cut the region open under them and plan again.
-    for (const auto& [u, w] : b_next) {
-      const match::Tri& t = a.triangles[a_finder_->closest(T_.positions[u]).triangle];
-      bad.insert(bad.end(), t.begin(), t.end());
-    }
+    for (const auto& [u, w] : b_next) add_near(T_.positions[u], bad);
     return fail("remainder loops on a closed reused region");
   }
   std::vector<Vec3> a_pos(a.vertex_count());
@@ -808,13 +955,13 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
         if (w != u) len += (T_.positions[w] - p).norm(), ++edges;
     const double reach = 1.5 * len / std::max(edges, 1);
     if (d2 > reach * reach) {
-      const match::Tri& t = a.triangles[a_finder_->closest(p).triangle];
-      bad.insert(bad.end(), t.begin(), t.end());
+      add_near(p, bad);
       continue;
     }
     snap_[u] = a_boundary[idx];
   }
   if (!bad.empty()) return fail("remainder vertices too far from the reused boundary");
+  keep_snaps_monotone(a_next, b_next);
 
   // The remainder triangles after snapping: those collapsed to an edge or lying wholly on
   // reused vertices are dropped (the fill covers their place).
@@ -843,7 +990,10 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
     if (b_directed.count(edge_key(w, u))) continue;
     if (!((u | w) & kReusedBit) && !t_directed_.count(edge_key(w, u)))
       continue;  // the new frame's own open boundary
-    if (!((u & w) & kReusedBit)) return fail("remainder edge left open by snapping");
+    if (!((u & w) & kReusedBit)) {
+      add_near(T_.positions[(u & kReusedBit) ? w : u], bad);
+      return fail("remainder edge left open by snapping");
+    }
     ++gap[edge_key(w & ~kReusedBit, u & ~kReusedBit)];
   }
   struct Edge {
@@ -889,18 +1039,27 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
       std::vector<uint32_t> cycle{start};
       Edge* e = &edges[e0];
       for (size_t guard = 0;; ++guard) {
-        if (guard > 4 * a.vertex_count() + 8) return fail("gap cycle does not close");
+        if (guard > 4 * a.vertex_count() + 8) {
+          bad = cycle;
+          return fail("gap cycle does not close");
+        }
         e->used = true;
         const uint32_t v = e->to;
         const bool kind = e->reused;
         if (v == start) break;
         cycle.push_back(v);
         auto it = out.find(v);
-        if (it == out.end()) return fail("gap edge leads nowhere");
+        if (it == out.end()) {
+          bad = cycle;
+          return fail("gap edge leads nowhere");
+        }
         Edge* next = nullptr;
         for (Edge& c : it->second)
           if (!c.used && (!next || (next->reused == kind && c.reused != kind))) next = &c;
-        if (!next) return fail("gap edges unbalanced");
+        if (!next) {
+          bad = cycle;
+          return fail("gap edges unbalanced");
+        }
         e = next;
       }
       if (cycle.size() >= 3 && !clip_ears(cycle, a_pos, existing, seam_)) {
@@ -912,6 +1071,46 @@ bool Planner::zip(const DecodedFrame& reused, std::vector<uint32_t>& bad) {
   for (match::Tri& t : seam_)
     for (uint32_t& v : t) v |= kReusedBit;
   return true;
+}
+
+void Planner::add_near(const Vec3& p, std::vector<uint32_t>& out) const {
+  const Triangle& t = a_triangles_[a_finder_->closest(p).triangle];
+  out.insert(out.end(), t.begin(), t.end());
+}
+
+std::vector<uint32_t> Planner::seam_conflicts(const DecodedFrame& reused) const {
+  std::unordered_map<uint64_t, int> directed;
+  auto add = [&](uint32_t x, uint32_t y, uint32_t z) {
+    ++directed[edge_key(x, y)], ++directed[edge_key(y, z)], ++directed[edge_key(z, x)];
+  };
+  for (const Triangle& t : reused.mesh.triangles)
+    add(t[0] | kReusedBit, t[1] | kReusedBit, t[2] | kReusedBit);
+  for (const match::Tri& t : b_tris_) add(t[0], t[1], t[2]);
+  for (const match::Tri& t : seam_) add(t[0], t[1], t[2]);
+  std::vector<uint32_t> out;
+  for (const auto& [e, n] : directed) {
+    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    auto opposite = directed.find(edge_key(w, u));
+    if (n == 1 && opposite != directed.end() && opposite->second == 1) continue;
+    if (opposite == directed.end() && !((u | w) & kReusedBit) && !t_directed_.count(edge_key(w, u)))
+      continue;  // the new frame's own open boundary
+    for (uint32_t x : {u, w}) {
+      if (x & kReusedBit) out.push_back(x & ~kReusedBit);
+      else add_near(T_.positions[x], out);
+    }
+  }
+  std::vector<match::Tri> all;
+  for (const Triangle& t : reused.mesh.triangles)
+    all.push_back({t[0] | kReusedBit, t[1] | kReusedBit, t[2] | kReusedBit});
+  all.insert(all.end(), b_tris_.begin(), b_tris_.end());
+  all.insert(all.end(), seam_.begin(), seam_.end());
+  for (uint32_t x : pinched_vertices(all)) {
+    if (x & kReusedBit) out.push_back(x & ~kReusedBit);
+    else if (!t_pinched_.count(x)) add_near(T_.positions[x], out);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 // Remainder triangles and the seam as one mesh: new-frame vertices first use, then reused
@@ -960,9 +1159,9 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
   for (uint32_t f = 0; f < D.triangle_count(); ++f) {
     const match::Tri& t = D.triangles[f];
     if (t[0] >= reused_n && t[1] >= reused_n && t[2] >= reused_n) continue;
-    const Vec3 c = (D.positions[t[0]] + D.positions[t[1]] + D.positions[t[2]]) / 3.0;
-    bool is_far = t_finder_->closest(c).distance > limit;
-    for (uint32_t v : t) is_far = is_far || t_finder_->closest(D.positions[v]).distance > limit;
+    const bool is_far = triangle_distance(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
+                                          *t_finder_,
+                                          f < a_triangles_.size() ? kGrid : kSeamGrid) > limit;
     if (is_far) add_reused(t);
   }
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
@@ -1113,6 +1312,7 @@ void Planner::reset_plan() {
   snap_.clear();
   b_tris_.clear();
   a_finder_.reset();
+  a_triangles_.clear();
   seam_failure_.clear();
 }
 
@@ -1177,8 +1377,17 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
   }
   initial_labels();
   for (uint32_t l : plan_.labels) stats_.matched_triangles += l != 0;
+  // A seam that cannot be closed loses the reuse around the trouble and the frame is planned
+  // again; the first max_seam_repairs times that spends no round. Out of both, the reuse goes
+  // by whole components.
+  int repairs = 0;
+  auto repair_seam = [&](std::span<const uint32_t> around, int& round) {
+    const bool costs_no_round = repairs < options_.max_seam_repairs;
+    drop_around(around, !costs_no_round && round + 1 >= options_.max_rounds);
+    if (costs_no_round) ++repairs, --round;
+  };
   for (int round = 0; round < options_.max_rounds; ++round) {
-    stats_.rounds = uint32_t(round + 1);
+    stats_.rounds = uint32_t(round + 1 + repairs);
     for (int iter = 0; iter < 16; ++iter) {
       const bool topo = clean_reuse();
       bool moved = false;
@@ -1194,7 +1403,12 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
     std::vector<uint32_t> bad;
     if (!zip(reused, bad)) {
       if (bad.empty()) break;
-      drop_around(bad, round + 1 >= options_.max_rounds);
+      repair_seam(bad, round);
+      continue;
+    }
+    if (std::vector<uint32_t> conflicts = seam_conflicts(reused); !conflicts.empty()) {
+      seam_failure_ = "the seam would leave irregular edges";
+      repair_seam(conflicts, round);
       continue;
     }
     MC_ASSIGN_OR_RETURN(plan_.remainder, encode_remainder(reused));
@@ -1213,33 +1427,32 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
     // Seams must not add cracks or fold-overs: the decoded frame may have no more irregular
     // edges than the new frame has. Otherwise drop the reuse around them and plan again.
     const std::vector<uint32_t> irregular = irregular_edge_vertices(decoded.mesh.triangles);
-    if (irregular.size() > t_irregular_edge_vertices_) {
+    const std::vector<uint32_t> pinched = pinched_vertices(decoded.mesh.triangles);
+    if (irregular.size() > t_irregular_edge_vertices_ || pinched.size() > t_pinched_count_) {
       std::vector<uint32_t> near;
       const uint32_t reused_n = uint32_t(layout_.vertices.size());
-      for (uint32_t v : irregular) {
+      std::vector<uint32_t> trouble = irregular;
+      trouble.insert(trouble.end(), pinched.begin(), pinched.end());
+      for (uint32_t v : trouble) {
         if (v < reused_n) {
           near.push_back(v);
           continue;
         }
-        const Vec3 p = to_eigen(decoded.mesh.positions[v]);
-        const match::Tri& t = reused.mesh.triangles[a_finder_->closest(p).triangle];
-        near.insert(near.end(), t.begin(), t.end());
+        add_near(to_eigen(decoded.mesh.positions[v]), near);
       }
       seam_failure_ = "the seam left irregular edges";
-      drop_around(near, round + 1 >= options_.max_rounds);
+      repair_seam(near, round);
       continue;
     }
-    // Area-weighted samples rarely land on the small triangles of a seam: their centroids
-    // and edge midpoints are checked too.
-    double small_max = 0.0;
-    for (const Triangle& t : decoded.mesh.triangles) {
-      const Vec3 a = to_eigen(decoded.mesh.positions[t[0]]),
-                 b = to_eigen(decoded.mesh.positions[t[1]]),
-                 c = to_eigen(decoded.mesh.positions[t[2]]);
-      for (const Vec3& p : {Vec3((a + b + c) / 3.0), Vec3((a + b) / 2.0), Vec3((b + c) / 2.0),
-                            Vec3((c + a) / 2.0)})
-        small_max = std::max(small_max, t_finder_->closest(p).distance);
-    }
+    // Area-weighted samples rarely land on the small triangles of a seam, nor on the one spot
+    // of a large fill triangle that bulges off the surface: every triangle's centroid, corners
+    // and edge midpoints are checked too, both ways, and the seam and remainder triangles of
+    // the decoded frame on a grid of kSeamGrid intervals per side.
+    const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
+    MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
+    const double small_max =
+        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size()),
+                 largest_grid_distance(T_, d_finder, T_.triangle_count()));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       // Drop the reuse where the two surfaces are far apart (the remainder takes it) and plan

@@ -17,9 +17,14 @@
 //      residuals to the new surface by two-sided least squares;
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
-//   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex and closes
-//      the polygons left between the two boundaries by ear clipping (any number of loops on
-//      either side; no loop pairing);
+//   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex, keeping
+//      the targets monotone along each remainder loop (a step forward along the reused loop
+//      collapses the remainder edge instead), and closes the polygons left between the two
+//      boundaries by ear clipping (any number of loops on either side; no loop pairing). The
+//      reused region has no chord (an interior edge between two boundary vertices). A seam
+//      whose planned frame would have an edge not met once each way, or a vertex with two
+//      fans, loses the reuse around the trouble and is planned again (max_seam_repairs times
+//      without spending a round);
 //   5. codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
 //      welded to reused vertices (so the decoded frame has no crack at the seam);
 //   6. decodes the plan and measures its Hausdorff distance to the new frame: above
@@ -50,6 +55,7 @@ struct PredictorOptions {
   uint32_t min_component_triangles = 32;  // smaller reused components are not worth a seam
   int fit_iterations = 4;  // Gauss-Newton steps fitting reused vertices to the new frame
   int max_rounds = 6;                    // plans tried (the last drops whole components)
+  int max_seam_repairs = 10;  // seams that could not be closed, planned again without a round
   // Patch sources. Components: each connected component of the reference, aligned whole by
   // ICP from the identity (the small-motion fast path). Matcher: match_meshes' patches, tried
   // when component reuse leaves a remainder; the smaller payload wins.

@@ -5,9 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <filesystem>
 #include <unordered_set>
 
 #include "codec/decoder.h"
+#include "codec/keyframe_codec.h"
+#include "codec/mesh_io.h"
 #include "corpus/generator.h"
 #include "format/byte_io.h"
 #include "matcher/surface_distance.h"
@@ -212,5 +216,66 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
         << "frame " << i;
 }
 
+// Every vertex of a closed mesh has one fan: the far corners of its triangles form one cycle.
+bool one_fan_per_vertex(const Mesh& m) {
+  std::vector<std::unordered_map<uint32_t, uint32_t>> link(m.vertex_count());
+  for (const Triangle& t : m.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (!link[t[size_t(k)]].emplace(t[size_t((k + 1) % 3)], t[size_t((k + 2) % 3)]).second)
+        return false;
+  for (const auto& next : link) {
+    if (next.empty()) continue;
+    size_t steps = 0;
+    uint32_t v = next.begin()->first;
+    do {
+      auto it = next.find(v);
+      if (it == next.end()) return false;
+      v = it->second;
+      ++steps;
+    } while (v != next.begin()->first && steps <= next.size());
+    if (steps != next.size()) return false;
+  }
+  return true;
+}
+
+// tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
+// seams used to fail from a keyframe reference ("the seam left irregular edges": remainder
+// edges snapped onto both ends of a one-triangle neck of the reused region, or onto a reused
+// boundary edge from the reused side). They are predicted now, and the decoded frame is as
+// closed and manifold as the input, within the bound.
+TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  for (int index : {26, 57}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "mesh_%04d.obj", index - 1);
+    auto previous = read_mesh(dir + name);
+    std::snprintf(name, sizeof name, "mesh_%04d.obj", index);
+    auto frame = read_mesh(dir + name);
+    ASSERT_TRUE(previous.ok() && frame.ok());
+    const KeyframeSettings settings;
+    auto key = encode_keyframe(*previous, settings);
+    ASSERT_TRUE(key.ok());
+    auto key_mesh = decode_keyframe(*key);
+    ASSERT_TRUE(key_mesh.ok());
+    const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+    MatcherPredictor predictor;
+    auto plan = predictor.predict(reference, *frame, settings);
+    ASSERT_TRUE(plan.ok()) << plan.status().to_string();
+    ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
+    auto bytes = serialize_predicted_frame(**plan, reference.mesh);
+    ASSERT_TRUE(bytes.ok());
+    auto decoded = decode_predicted_frame(*bytes, reference, settings.quantization_bits,
+                                          uint64_t(1) << 28);
+    ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
+    EXPECT_GT(predictor.last_stats().seam_triangles, 0u) << "frame " << index;
+    EXPECT_TRUE(test::every_edge_twice(decoded->mesh)) << "frame " << index;
+    EXPECT_TRUE(one_fan_per_vertex(decoded->mesh)) << "frame " << index;
+    EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error)
+        << "frame " << index;
+  }
+}
+
 }  // namespace
 }  // namespace mc
+
