@@ -1,0 +1,388 @@
+// Snap and fill: see seam_zipper.h.
+#include "codec/seam_zipper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "matcher/point_kd_tree.h"
+
+namespace mc {
+namespace {
+
+using match::Vec3;
+constexpr uint32_t kNone = UINT32_MAX;
+
+Vec3 to_eigen(const Vec3f& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
+
+uint64_t edge_key(uint32_t a, uint32_t b) { return (uint64_t(a) << 32) | b; }
+
+bool fail(Seam& seam, const char* why) {
+  seam.failure = why;
+  return false;
+}
+
+void add_near(const SeamInput& in, const Vec3& p, std::vector<uint32_t>& out) {
+  const Triangle t = in.nearest_reused(p);
+  out.insert(out.end(), t.begin(), t.end());
+}
+
+// Ear clipping of a polygon on a surface: repeatedly cuts the ear with the shortest new edge,
+// preferring ears convex with respect to the polygon's Newell normal, and never one whose new
+// edge already exists (`edges`, undirected keys, grows with the cut): that would make an edge
+// with three triangles. The triangles keep the polygon's orientation. False when no ear is
+// left to cut.
+bool clip_ears(std::vector<uint32_t> poly, const std::vector<Vec3>& pos,
+               std::unordered_set<uint64_t>& edges, std::vector<match::Tri>& out) {
+  auto undirected = [](uint32_t a, uint32_t b) { return edge_key(std::min(a, b), std::max(a, b)); };
+  Vec3 normal = Vec3::Zero();
+  for (size_t i = 0; i < poly.size(); ++i)
+    normal += pos[poly[i]].cross(pos[poly[(i + 1) % poly.size()]]);
+  while (poly.size() > 3) {
+    const size_t n = poly.size();
+    size_t best = n;
+    double best_len = INFINITY;
+    bool best_convex = false;
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t pa = poly[(i + n - 1) % n], pc = poly[(i + 1) % n];
+      if (edges.count(undirected(pa, pc))) continue;
+      const Vec3& a = pos[pa];
+      const Vec3& b = pos[poly[i]];
+      const Vec3& c = pos[pc];
+      const bool convex = (b - a).cross(c - b).dot(normal) > 0;
+      const double len = (c - a).squaredNorm();
+      if ((convex && !best_convex) || (convex == best_convex && len < best_len)) {
+        best = i, best_len = len, best_convex = convex;
+      }
+    }
+    if (best == n) return false;
+    const uint32_t pa = poly[(best + n - 1) % n], pc = poly[(best + 1) % n];
+    edges.insert(undirected(pa, pc));
+    out.push_back({pa, poly[best], pc});
+    poly.erase(poly.begin() + std::ptrdiff_t(best));
+  }
+  if (poly.size() == 3) out.push_back({poly[0], poly[1], poly[2]});
+  return true;
+}
+
+// Along a remainder loop the snapped targets must walk the reused loop against its direction
+// (the two regions face each other across the gap, each on the left of its own boundary). A
+// step forward along the reused loop would lay the remainder triangle over the reused one:
+// such a vertex snaps onto its predecessor's target instead (the remainder edge collapses).
+constexpr int kSnapWalk = 8;  // steps along the reused loop that count as "a short way"
+
+void keep_snaps_monotone(const std::unordered_map<uint32_t, uint32_t>& a_next,
+                         const std::unordered_map<uint32_t, uint32_t>& b_next,
+                         std::unordered_map<uint32_t, uint32_t>& snap) {
+  std::unordered_map<uint32_t, uint32_t> a_prev;
+  for (const auto& [v, w] : a_next) a_prev.emplace(w, v);
+  auto steps = [](const std::unordered_map<uint32_t, uint32_t>& next, uint32_t from, uint32_t to) {
+    for (int k = 1; k <= kSnapWalk; ++k) {
+      auto it = next.find(from);
+      if (it == next.end()) return kSnapWalk + 1;
+      from = it->second;
+      if (from == to) return k;
+    }
+    return kSnapWalk + 1;
+  };
+  std::vector<uint32_t> starts;
+  for (const auto& [u, w] : b_next) starts.push_back(u);
+  std::sort(starts.begin(), starts.end());
+  std::unordered_set<uint32_t> seen;
+  for (uint32_t start : starts) {
+    if (seen.count(start)) continue;
+    for (uint32_t u = start;;) {
+      seen.insert(u);
+      auto it = b_next.find(u);
+      if (it == b_next.end() || it->second == start || seen.count(it->second)) break;
+      const uint32_t w = it->second;
+      const uint32_t su = snap.at(u), sw = snap.at(w);
+      if (su != sw && steps(a_next, su, sw) < steps(a_prev, su, sw)) snap[w] = su;
+      u = w;
+    }
+  }
+}
+
+}  // namespace
+
+bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uint8_t> in_set,
+                   bool interior_only, std::unordered_map<uint32_t, uint32_t>& next,
+                   uint32_t* pinched) {
+  std::unordered_map<uint64_t, uint32_t> in_directed, all_directed;
+  for (size_t f = 0; f < triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t key = edge_key(triangles[f][size_t(k)], triangles[f][size_t((k + 1) % 3)]);
+      ++all_directed[key];
+      if (in_set[f]) ++in_directed[key];
+    }
+  next.clear();
+  for (const auto& [key, n] : in_directed) {
+    const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+    if (in_directed.count(edge_key(b, a))) continue;
+    if (interior_only && !all_directed.count(edge_key(b, a))) continue;
+    if (!next.emplace(a, b).second) {
+      if (pinched) *pinched = a;
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<uint32_t> irregular_edge_vertices(const std::vector<Triangle>& triangles) {
+  std::unordered_map<uint64_t, int> directed;
+  directed.reserve(triangles.size() * 3);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) ++directed[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])];
+  std::vector<uint32_t> out;
+  for (const auto& [key, n] : directed) {
+    const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+    auto it = directed.find(edge_key(b, a));
+    if (n > 1 || it == directed.end() || it->second > 1) {
+      out.push_back(a);
+      out.push_back(b);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<uint32_t> pinched_vertices(const std::vector<Triangle>& triangles) {
+  std::unordered_map<uint32_t, std::unordered_map<uint32_t, uint32_t>> link;  // v: b -> c
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k)
+      link[t[size_t(k)]].emplace(t[size_t((k + 1) % 3)], t[size_t((k + 2) % 3)]);
+  std::vector<uint32_t> out;
+  for (const auto& [v, next] : link) {
+    size_t steps = 0;
+    uint32_t at = next.begin()->first;
+    do {
+      auto it = next.find(at);
+      if (it == next.end()) break;
+      at = it->second;
+      ++steps;
+    } while (at != next.begin()->first && steps <= next.size());
+    if (steps < next.size()) out.push_back(v);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The seam, by snapping and filling: every remainder vertex on a seam moves onto its nearest
+// reused boundary vertex (and is welded to it); what lies between the reused boundary and the
+// snapped remainder edges is a set of polygons whose corners are all reused vertices, traced
+// as cycles of directed edges with the gap on their left and closed by ear clipping. This
+// handles any number of loops on either side (a remainder loop running along several reused
+// components, reused holes with no remainder inside) without pairing loops.
+bool zip_seam(const SeamInput& in, Seam& seam) {
+  seam = Seam();
+  std::unordered_map<uint32_t, uint32_t> snap;  // remainder seam vertex -> reused vertex
+  const match::Surface& T = in.frame;
+  const Mesh& a = in.reused;
+  std::vector<match::Tri> a_tris(a.triangles.begin(), a.triangles.end());
+  std::vector<uint8_t> all(a_tris.size(), 1);
+  std::unordered_map<uint32_t, uint32_t> a_next, b_next;
+  uint32_t pinched = kNone;
+  if (!boundary_next(a_tris, all, false, a_next, &pinched)) {
+    seam.trouble.push_back(pinched);
+    return fail(seam, "reused boundary not simple");
+  }
+  if (!boundary_next(T.triangles, in.in_remainder, true, b_next, &pinched)) {
+    add_near(in, T.positions[pinched], seam.trouble);
+    return fail(seam, "remainder boundary not simple");
+  }
+  seam.remainder.clear();
+  if (a_next.empty() && b_next.empty()) {
+    for (uint32_t f = 0; f < T.triangle_count(); ++f)
+      if (in.in_remainder[f]) seam.remainder.push_back(T.triangles[f]);
+    return true;
+  }
+  if (a_next.empty()) {
+    // The remainder's loops lie on a closed reused region (uncovered spots of a component
+    // reused whole): cut the region open under them and plan again.
+    for (const auto& [u, w] : b_next) add_near(in, T.positions[u], seam.trouble);
+    return fail(seam, "remainder loops on a closed reused region");
+  }
+  std::vector<Vec3> a_pos(a.vertex_count());
+  for (size_t i = 0; i < a.vertex_count(); ++i) a_pos[i] = to_eigen(a.positions[i]);
+  std::vector<uint32_t> a_boundary;
+  for (const auto& [v, w] : a_next) a_boundary.push_back(v);
+  std::sort(a_boundary.begin(), a_boundary.end());
+  std::vector<Vec3> points;
+  for (uint32_t v : a_boundary) points.push_back(a_pos[v]);
+  match::PointCloud cloud{&points};
+  match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+
+  // Snap each seam vertex of the remainder; one that is far from every reused boundary vertex
+  // (an island of the remainder inside the reused region, or a wide gap) cannot be snapped:
+  // the reused triangles nearest to it are dropped and the plan redone.
+  std::vector<uint32_t> b_seam;
+  for (const auto& [u, w] : b_next) b_seam.push_back(u);
+  std::sort(b_seam.begin(), b_seam.end());
+  for (uint32_t u : b_seam) {
+    const Vec3& p = T.positions[u];
+    uint32_t idx = 0;
+    double d2 = 0;
+    tree.knnSearch(p.data(), 1, &idx, &d2);
+    double len = 0;
+    int edges = 0;
+    for (uint32_t t : in.frame_vertex_triangles.of(u))
+      for (uint32_t w : T.triangles[t])
+        if (w != u) len += (T.positions[w] - p).norm(), ++edges;
+    const double reach = 1.5 * len / std::max(edges, 1);
+    if (d2 > reach * reach) {
+      add_near(in, p, seam.trouble);
+      continue;
+    }
+    snap[u] = a_boundary[idx];
+  }
+  if (!seam.trouble.empty()) return fail(seam, "remainder vertices too far from the reused boundary");
+  keep_snaps_monotone(a_next, b_next, snap);
+
+  // The remainder triangles after snapping: those collapsed to an edge or lying wholly on
+  // reused vertices are dropped (the fill covers their place).
+  auto key = [&](uint32_t v) {
+    auto it = snap.find(v);
+    return it == snap.end() ? v : (it->second | kReusedBit);
+  };
+  for (uint32_t f = 0; f < T.triangle_count(); ++f) {
+    if (!in.in_remainder[f]) continue;
+    const match::Tri& t = T.triangles[f];
+    const match::Tri k{key(t[0]), key(t[1]), key(t[2])};
+    if (k[0] == k[1] || k[1] == k[2] || k[2] == k[0]) continue;
+    if ((k[0] & k[1] & k[2]) & kReusedBit) continue;
+    seam.remainder.push_back(k);
+  }
+  // Gap edges, all between reused vertices: each reused boundary edge reversed, and each
+  // boundary edge of the snapped remainder between two reused vertices reversed; an edge
+  // met from both sides needs no fill.
+  std::unordered_map<uint64_t, int> b_directed;
+  for (const match::Tri& t : seam.remainder)
+    for (int k = 0; k < 3; ++k) ++b_directed[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])];
+  std::unordered_map<uint64_t, int> gap;
+  for (const auto& [v, w] : a_next) ++gap[edge_key(w, v)];
+  for (const auto& [e, n] : b_directed) {
+    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    if (b_directed.count(edge_key(w, u))) continue;
+    if (!((u | w) & kReusedBit) && !in.frame_directed_edges.count(edge_key(w, u)))
+      continue;  // the new frame's own open boundary
+    if (!((u & w) & kReusedBit)) {
+      add_near(in, T.positions[(u & kReusedBit) ? w : u], seam.trouble);
+      return fail(seam, "remainder edge left open by snapping");
+    }
+    ++gap[edge_key(w & ~kReusedBit, u & ~kReusedBit)];
+  }
+  struct Edge {
+    uint32_t to;
+    bool reused;
+    bool used = false;
+  };
+  std::map<uint32_t, std::vector<Edge>> out;
+  for (const auto& [e, n] : gap) {
+    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    // An edge met from both sides needs no fill: opposite copies cancel in pairs.
+    auto opposite = gap.find(edge_key(w, u));
+    const int keep = n - (opposite == gap.end() ? 0 : std::min(n, opposite->second));
+    for (int k = 0; k < keep; ++k) out[u].push_back({w, a_next.count(w) && a_next.at(w) == u});
+  }
+  // Edges the fill must not create again: those of the reused region and of the snapped
+  // remainder between reused vertices.
+  std::unordered_set<uint64_t> existing;
+  auto add_edges = [&](uint32_t a0, uint32_t a1, uint32_t a2) {
+    const uint32_t c[3] = {a0, a1, a2};
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t x = c[k], y = c[(k + 1) % 3];
+      existing.insert(edge_key(std::min(x, y), std::max(x, y)));
+    }
+  };
+  for (const Triangle& t : a.triangles) add_edges(t[0], t[1], t[2]);
+  for (const match::Tri& t : seam.remainder)
+    if ((t[0] & t[1] & t[2] & kReusedBit) == 0) {
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t x = t[size_t(k)], y = t[size_t((k + 1) % 3)];
+        if ((x & y) & kReusedBit) {
+          const uint32_t u = x & ~kReusedBit, w = y & ~kReusedBit;
+          existing.insert(edge_key(std::min(u, w), std::max(u, w)));
+        }
+      }
+    }
+  // Trace cycles (every vertex has as many gap edges in as out, so each walk closes); at a
+  // vertex with several ways on, alternate kinds (a reused edge is followed by a remainder edge
+  // and vice versa), which separates the polygons meeting there.
+  for (auto& [start, edges] : out) {
+    for (size_t e0 = 0; e0 < edges.size(); ++e0) {
+      if (edges[e0].used) continue;
+      std::vector<uint32_t> cycle{start};
+      Edge* e = &edges[e0];
+      for (size_t guard = 0;; ++guard) {
+        if (guard > 4 * a.vertex_count() + 8) {
+          seam.trouble = cycle;
+          return fail(seam, "gap cycle does not close");
+        }
+        e->used = true;
+        const uint32_t v = e->to;
+        const bool kind = e->reused;
+        if (v == start) break;
+        cycle.push_back(v);
+        auto it = out.find(v);
+        if (it == out.end()) {
+          seam.trouble = cycle;
+          return fail(seam, "gap edge leads nowhere");
+        }
+        Edge* next = nullptr;
+        for (Edge& c : it->second)
+          if (!c.used && (!next || (next->reused == kind && c.reused != kind))) next = &c;
+        if (!next) {
+          seam.trouble = cycle;
+          return fail(seam, "gap edges unbalanced");
+        }
+        e = next;
+      }
+      if (cycle.size() >= 3 && !clip_ears(cycle, a_pos, existing, seam.fill)) {
+        for (uint32_t v : cycle) seam.trouble.push_back(v);
+        return fail(seam, "a gap polygon has no ear to cut");
+      }
+    }
+  }
+  for (match::Tri& t : seam.fill)
+    for (uint32_t& v : t) v |= kReusedBit;
+  return true;
+}
+
+std::vector<uint32_t> seam_conflicts(const SeamInput& in, const Seam& seam) {
+  std::unordered_map<uint64_t, int> directed;
+  auto add = [&](uint32_t x, uint32_t y, uint32_t z) {
+    ++directed[edge_key(x, y)], ++directed[edge_key(y, z)], ++directed[edge_key(z, x)];
+  };
+  for (const Triangle& t : in.reused.triangles)
+    add(t[0] | kReusedBit, t[1] | kReusedBit, t[2] | kReusedBit);
+  for (const match::Tri& t : seam.remainder) add(t[0], t[1], t[2]);
+  for (const match::Tri& t : seam.fill) add(t[0], t[1], t[2]);
+  std::vector<uint32_t> out;
+  for (const auto& [e, n] : directed) {
+    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
+    auto opposite = directed.find(edge_key(w, u));
+    if (n == 1 && opposite != directed.end() && opposite->second == 1) continue;
+    if (opposite == directed.end() && !((u | w) & kReusedBit) && !in.frame_directed_edges.count(edge_key(w, u)))
+      continue;  // the new frame's own open boundary
+    for (uint32_t x : {u, w}) {
+      if (x & kReusedBit) out.push_back(x & ~kReusedBit);
+      else add_near(in, in.frame.positions[x], out);
+    }
+  }
+  std::vector<match::Tri> all;
+  for (const Triangle& t : in.reused.triangles)
+    all.push_back({t[0] | kReusedBit, t[1] | kReusedBit, t[2] | kReusedBit});
+  all.insert(all.end(), seam.remainder.begin(), seam.remainder.end());
+  all.insert(all.end(), seam.fill.begin(), seam.fill.end());
+  for (uint32_t x : pinched_vertices(all)) {
+    if (x & kReusedBit) out.push_back(x & ~kReusedBit);
+    else if (!in.frame_pinched.count(x)) add_near(in, in.frame.positions[x], out);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace mc
