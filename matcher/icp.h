@@ -134,8 +134,10 @@ Eigen::Matrix3d seed_frame(const Patch& patch, double radius, bool* ambiguous = 
 // The candidate initial transforms of a seed pair (2 or 4, see the file comment).
 std::vector<RigidTransform> seed_alignments(const Patch& source, const Patch& target);
 
-// ICP of a patch pair from its seeds: runs a few iterations from every seed_alignments()
-// candidate, then refines the best one (lowest point RMS / inlier fraction) to convergence.
+// ICP of a patch pair from its seeds: a coarse pass on about 100 source vertices over the
+// seed_alignments() candidates by successive halving (3 iterations each, 5 more for those
+// within twice the best point RMS / inlier fraction, at most two), then the best one refined
+// on all source vertices to convergence.
 StatusOr<IcpResult> icp_from_seeds(const Patch& source, const Patch& target,
                                    const IcpOptions& options = {},
                                    const IcpConstraint* constraint = nullptr);
