@@ -138,30 +138,17 @@ StatusOr<std::vector<Vec2>> barycentric_map(const Surface& s, std::span<const ui
     const double tan_j = half_angle_tan(pj, pl, pi), tan_l = half_angle_tan(pl, pi, pj);
     return {0.5 * (tan_i + tan_j) / len_ij, 0.5 * (tan_i + tan_l) / len_il};
   };
-  return barycentric_embedding(std::move(uv), on_border, s.triangles, weights, "parametrization");
-}
-
-// Exactly symmetric values (up to rounding of the summed weights).
-bool is_symmetric(const Eigen::SparseMatrix<double>& a) {
-  const Eigen::SparseMatrix<double> t = a.transpose();
-  const Eigen::SparseMatrix<double> d = a - t;
-  double largest = 0.0, skew = 0.0;
-  for (int k = 0; k < a.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(a, k); it; ++it)
-      largest = std::max(largest, std::abs(it.value()));
-  for (int k = 0; k < d.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(d, k); it; ++it)
-      skew = std::max(skew, std::abs(it.value()));
-  return skew <= 1e-12 * largest;
+  return barycentric_embedding(std::move(uv), on_border, s.triangles, weights, "parametrization",
+                               kind != Weights::kMeanValue);
 }
 
 // The barycentric system: positive weights make it an irreducibly diagonally dominant
 // M-matrix, symmetric ones a positive definite one.
 StatusOr<Eigen::MatrixXd> solve_weights_system(const Eigen::SparseMatrix<double>& a,
-                                               const Eigen::MatrixXd& rhs,
+                                               const Eigen::MatrixXd& rhs, bool symmetric,
                                                std::string_view context) {
   Eigen::MatrixXd x;
-  if (is_symmetric(a)) {
+  if (symmetric) {
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
     if (solver.info() != Eigen::Success)
       return internal_error(std::string(context) + ": singular system");
@@ -183,7 +170,8 @@ StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
                                                   std::span<const uint8_t> fixed,
                                                   std::span<const Tri> triangles,
                                                   const CornerWeights& corner_weights,
-                                                  std::string_view context) {
+                                                  std::string_view context,
+                                                  bool symmetric_weights) {
   const size_t n = uv.size();
   std::vector<int32_t> index(n, -1);  // free-vertex index, -1 for fixed vertices
   int32_t m = 0;
@@ -213,7 +201,8 @@ StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
   for (int32_t i = 0; i < m; ++i) trip.emplace_back(i, i, diag[size_t(i)]);
   Eigen::SparseMatrix<double> a(m, m);
   a.setFromTriplets(trip.begin(), trip.end());
-  MC_ASSIGN_OR_RETURN(const Eigen::MatrixXd x, solve_weights_system(a, rhs, context));
+  MC_ASSIGN_OR_RETURN(const Eigen::MatrixXd x,
+                      solve_weights_system(a, rhs, symmetric_weights, context));
   for (size_t v = 0; v < n; ++v)
     if (index[v] >= 0) uv[v] = x.row(index[v]).transpose();
   return uv;

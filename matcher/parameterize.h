@@ -66,14 +66,15 @@ struct Parametrization {
 // alignment's fallback: every free vertex v solves sum_j w_vj (u_j - u_v) = 0, vertices with
 // `fixed[v]` keep `uv[v]`. `corner_weights(i, j, l)` gives, for the corner at i of a triangle
 // (i, j, l), the weights it adds to the edges (i, j) and (i, l). Returns `uv` with the free
-// vertices solved; `context` prefixes the error of a singular system. Symmetric weights
-// (w_ij == w_ji) are solved by sparse Cholesky (LDLT), others by sparse LU.
+// vertices solved; `context` prefixes the error of a singular system. `symmetric_weights`
+// (the caller's promise that w_ij == w_ji) selects sparse Cholesky (LDLT), else sparse LU.
 using CornerWeights = std::function<std::array<double, 2>(uint32_t i, uint32_t j, uint32_t l)>;
 StatusOr<std::vector<Vec2>> barycentric_embedding(std::vector<Vec2> uv,
                                                   std::span<const uint8_t> fixed,
                                                   std::span<const Tri> triangles,
                                                   const CornerWeights& corner_weights,
-                                                  std::string_view context);
+                                                  std::string_view context,
+                                                  bool symmetric_weights = false);
 
 // The single boundary loop of a disk patch, oriented so that the patch lies on its left
 // (that is, following each boundary triangle's own edge direction). Fails with kBadInput

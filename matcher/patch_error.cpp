@@ -109,23 +109,12 @@ std::vector<OverlayPiece> overlay(std::span<const Vec2> source_uv, std::span<con
   return pieces;
 }
 
-StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
-                                 const Surface& target, std::span<const Vec2> target_uv) {
-  MC_RETURN_IF_ERROR(check_pair(source, source_uv, "source"));
-  MC_RETURN_IF_ERROR(check_pair(target, target_uv, "target"));
-  return patch_error(source, source_uv, target, target_uv,
-                     overlay(source_uv, source.triangles, target_uv, target.triangles));
-}
+namespace {
 
-StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
-                                 const Surface& target, std::span<const Vec2> target_uv,
-                                 std::span<const OverlayPiece> pieces) {
-  MC_RETURN_IF_ERROR(check_pair(source, source_uv, "source"));
-  MC_RETURN_IF_ERROR(check_pair(target, target_uv, "target"));
-  for (const OverlayPiece& piece : pieces)
-    if (piece.source_triangle >= source.triangle_count() ||
-        piece.target_triangle >= target.triangle_count())
-      return invalid_argument("patch_error: overlay piece indexes a missing triangle");
+// (4.19)-(4.23) over the pieces of a merged parametrization (inputs already checked).
+PatchError integrate(const Surface& source, std::span<const Vec2> source_uv,
+                     const Surface& target, std::span<const Vec2> target_uv,
+                     std::span<const OverlayPiece> pieces) {
   PatchError e;
   e.target_used.assign(target.triangle_count(), 0);
   e.pieces = pieces.size();
@@ -153,6 +142,28 @@ StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> so
   const double total = source.area();
   e.source_coverage = total > 0.0 ? e.area_source / total : 0.0;
   return e;
+}
+
+}  // namespace
+
+StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
+                                 const Surface& target, std::span<const Vec2> target_uv) {
+  MC_RETURN_IF_ERROR(check_pair(source, source_uv, "source"));
+  MC_RETURN_IF_ERROR(check_pair(target, target_uv, "target"));
+  return integrate(source, source_uv, target, target_uv,
+                   overlay(source_uv, source.triangles, target_uv, target.triangles));
+}
+
+StatusOr<PatchError> patch_error(const Surface& source, std::span<const Vec2> source_uv,
+                                 const Surface& target, std::span<const Vec2> target_uv,
+                                 std::span<const OverlayPiece> pieces) {
+  MC_RETURN_IF_ERROR(check_pair(source, source_uv, "source"));
+  MC_RETURN_IF_ERROR(check_pair(target, target_uv, "target"));
+  for (const OverlayPiece& piece : pieces)
+    if (piece.source_triangle >= source.triangle_count() ||
+        piece.target_triangle >= target.triangle_count())
+      return invalid_argument("patch_error: overlay piece indexes a missing triangle");
+  return integrate(source, source_uv, target, target_uv, pieces);
 }
 
 }  // namespace mc::match
