@@ -14,6 +14,7 @@
 #include "codec/mesh_io.h"
 #include "corpus/generator.h"
 #include "format/byte_io.h"
+#include "matcher/manifold.h"
 #include "matcher/surface_distance.h"
 #include "tests/codec/codec_test_util.h"
 
@@ -216,28 +217,6 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
         << "frame " << i;
 }
 
-// Every vertex of a closed mesh has one fan: the far corners of its triangles form one cycle.
-bool one_fan_per_vertex(const Mesh& m) {
-  std::vector<std::unordered_map<uint32_t, uint32_t>> link(m.vertex_count());
-  for (const Triangle& t : m.triangles)
-    for (int k = 0; k < 3; ++k)
-      if (!link[t[size_t(k)]].emplace(t[size_t((k + 1) % 3)], t[size_t((k + 2) % 3)]).second)
-        return false;
-  for (const auto& next : link) {
-    if (next.empty()) continue;
-    size_t steps = 0;
-    uint32_t v = next.begin()->first;
-    do {
-      auto it = next.find(v);
-      if (it == next.end()) return false;
-      v = it->second;
-      ++steps;
-    } while (v != next.begin()->first && steps <= next.size());
-    if (steps != next.size()) return false;
-  }
-  return true;
-}
-
 // tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
 // seams used to fail from a keyframe reference ("the seam left irregular edges": remainder
 // edges snapped onto both ends of a one-triangle neck of the reused region, or onto a reused
@@ -270,7 +249,11 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
     EXPECT_GT(predictor.last_stats().seam_triangles, 0u) << "frame " << index;
     EXPECT_TRUE(test::every_edge_twice(decoded->mesh)) << "frame " << index;
-    EXPECT_TRUE(one_fan_per_vertex(decoded->mesh)) << "frame " << index;
+    // One fan per vertex, by the matcher's own manifold analysis (independent of the seam's).
+    EXPECT_EQ(match::check_manifold(decoded->mesh.triangles, decoded->mesh.vertex_count())
+                  .nonmanifold_vertices,
+              0u)
+        << "frame " << index;
     EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error)
         << "frame " << index;
   }
