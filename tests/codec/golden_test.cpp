@@ -1,10 +1,13 @@
-// Golden streams: every .mcs file under corpus/golden/v1.0/ must decode, forever, to meshes
-// whose counts and checksums are recorded in corpus/golden/v1.0/checksums.txt
-// ("<file> <frame> <vertices> <triangles> <crc32c of positions then triangles, hex>").
+// Golden streams: every .mcs file under corpus/golden/v1.<minor>/ must decode, forever, to
+// meshes whose counts and checksums are recorded in that folder's checksums.txt
+// ("<file> <frame> <vertices> <triangles> <crc32c of positions then triangles, hex>"), and its
+// file header must say format 1.<minor>. v1.0 holds keyframe-only streams, v1.1 predicted
+// frames with zstd residuals, v1.2 predicted frames with range-coded residuals.
 //
-// To add a golden stream: encode it with a released mcenc, put it in the folder, and run this
-// test once with MC_WRITE_GOLDEN_CHECKSUMS=1 to rewrite checksums.txt; review the diff. Never
-// rewrite the checksums of an existing file: a change there means old streams broke.
+// To add a golden stream: encode it with a released mcenc, put it in the folder of its format
+// version, and run this test once with MC_WRITE_GOLDEN_CHECKSUMS=1 to rewrite the checksums.txt
+// files; review the diff. Never rewrite the checksums of an existing file: a change there
+// means old streams broke.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -15,6 +18,7 @@
 #include <sstream>
 
 #include "codec/decoder.h"
+#include "format/container.h"
 #include "format/crc32c.h"
 
 namespace mc {
@@ -22,7 +26,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kGoldenDir = fs::path(MC_SOURCE_DIR) / "corpus" / "golden" / "v1.0";
+const fs::path kGoldenRoot = fs::path(MC_SOURCE_DIR) / "corpus" / "golden";
+
+// Every format version that has golden streams, with its minor version.
+struct GoldenVersion {
+  const char* folder;
+  uint16_t minor;
+};
+constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}};
 
 std::string mesh_checksum(const Mesh& mesh) {
   uint32_t crc = fmt::crc32c(mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));
@@ -49,23 +60,28 @@ std::vector<std::string> decode_lines(const fs::path& file) {
   return lines;
 }
 
-std::vector<fs::path> golden_files() {
+std::vector<fs::path> golden_files(const fs::path& dir) {
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(kGoldenDir))
+  for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".mcs") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   return files;
 }
 
-TEST(Golden, EveryGoldenStreamDecodesToItsRecordedChecksums) {
-  ASSERT_TRUE(fs::exists(kGoldenDir)) << kGoldenDir;
-  const std::vector<fs::path> files = golden_files();
-  ASSERT_GE(files.size(), 2u) << "golden streams are missing";
+void check_golden_folder(const GoldenVersion& version) {
+  const fs::path dir = kGoldenRoot / version.folder;
+  ASSERT_TRUE(fs::exists(dir)) << dir;
+  const std::vector<fs::path> files = golden_files(dir);
+  ASSERT_GE(files.size(), 1u) << "golden streams are missing in " << dir;
   std::vector<std::string> actual;
-  for (const fs::path& f : files)
+  for (const fs::path& f : files) {
+    auto container = fmt::ContainerReader::open_file(f.string());
+    ASSERT_TRUE(container.ok()) << container.status().to_string();
+    EXPECT_EQ(container->format_minor(), version.minor) << f;
     for (std::string& line : decode_lines(f)) actual.push_back(std::move(line));
+  }
 
-  const fs::path checksums = kGoldenDir / "checksums.txt";
+  const fs::path checksums = dir / "checksums.txt";
   if (std::getenv("MC_WRITE_GOLDEN_CHECKSUMS")) {
     std::ofstream out(checksums);
     for (const std::string& line : actual) out << line << '\n';
@@ -76,7 +92,14 @@ TEST(Golden, EveryGoldenStreamDecodesToItsRecordedChecksums) {
   std::vector<std::string> expected;
   for (std::string line; std::getline(in, line);)
     if (!line.empty()) expected.push_back(line);
-  EXPECT_EQ(actual, expected);
+  EXPECT_EQ(actual, expected) << dir;
+}
+
+TEST(Golden, EveryGoldenStreamDecodesToItsRecordedChecksums) {
+  for (const GoldenVersion& v : kGoldenVersions) {
+    SCOPED_TRACE(v.folder);
+    check_golden_folder(v);
+  }
 }
 
 }  // namespace
