@@ -1,4 +1,5 @@
-# format/: the .mcs container (chunks, varints, CRC32C). Depends on zstd and the standard
+# format/: the .mcs container (chunks, varints, CRC32C) and the byte-level coders its payloads
+# use (zstd helpers, the adaptive binary range coder). Depends on zstd and the standard
 # library only.
 add_library(mc_format
   crc32c.cpp
@@ -7,6 +8,7 @@ add_library(mc_format
   bytes.cpp
   byte_io.cpp
   compression.cpp
+  range_coder.cpp
   container_writer.cpp
   container_reader.cpp
   # container: end
