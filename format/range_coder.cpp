@@ -4,18 +4,6 @@
 #include <string>
 
 namespace mc::fmt {
-namespace {
-
-constexpr uint32_t kTop = uint32_t(1) << 24;  // renormalize below this range
-
-void adapt(BitModel& model, int bit) {
-  if (bit == 0)
-    model.p0 = uint16_t(model.p0 + ((BitModel::kOne - model.p0) >> BitModel::kShift));
-  else
-    model.p0 = uint16_t(model.p0 - (model.p0 >> BitModel::kShift));
-}
-
-}  // namespace
 
 // ---- Encoder ------------------------------------------------------------------------------
 //
@@ -46,7 +34,7 @@ void RangeEncoder::shift_low() {
 }
 
 void RangeEncoder::normalize() {
-  while (range_ < kTop) {
+  while (range_ < kRangeCoderTop) {
     range_ <<= 8;
     shift_low();
   }
@@ -61,7 +49,7 @@ void RangeEncoder::encode_bit(BitModel& model, int bit) {
     low_ += bound;
     range_ -= bound;
   }
-  adapt(model, bit);
+  model.update(bit);
   normalize();
 }
 
@@ -91,37 +79,6 @@ std::vector<uint8_t> RangeEncoder::finish() {
 
 RangeDecoder::RangeDecoder(std::span<const uint8_t> bytes) : bytes_(bytes) {
   for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
-}
-
-uint8_t RangeDecoder::next_byte() {
-  if (pos_ < bytes_.size()) return bytes_[pos_++];
-  ++overrun_;
-  return 0;
-}
-
-void RangeDecoder::normalize() {
-  // At most once per bit: a coded bit leaves range >= 2^24 / 4096 * 31 > 2^16, a bypass bit
-  // 2^23.
-  while (range_ < kTop) {
-    range_ <<= 8;
-    code_ = (code_ << 8) | next_byte();
-  }
-}
-
-int RangeDecoder::decode_bit(BitModel& model) {
-  const uint32_t bound = (range_ >> BitModel::kBits) * model.p0;
-  int bit;
-  if (code_ < bound) {
-    range_ = bound;
-    bit = 0;
-  } else {
-    code_ -= bound;
-    range_ -= bound;
-    bit = 1;
-  }
-  adapt(model, bit);
-  normalize();
-  return bit;
 }
 
 uint32_t RangeDecoder::decode_bypass(int count) {

@@ -34,7 +34,18 @@ struct BitModel {
   static constexpr uint32_t kOne = uint32_t(1) << kBits;  // probability 1
   static constexpr int kShift = 5;                        // adaptation rate 1/32
   uint16_t p0 = uint16_t(kOne / 2);
+
+  // Moves p0 1/32 of the way towards 4096 after a 0, towards 0 after a 1.
+  void update(int bit) {
+    if (bit == 0)
+      p0 = uint16_t(p0 + ((kOne - p0) >> kShift));
+    else
+      p0 = uint16_t(p0 - (p0 >> kShift));
+  }
 };
+
+// Both coders renormalize (shift out a byte) while the range is below 2^24.
+inline constexpr uint32_t kRangeCoderTop = uint32_t(1) << 24;
 
 class RangeEncoder {
  public:
@@ -65,6 +76,7 @@ class RangeDecoder {
   // Reads the first 4 bytes of `bytes` (zeros past its end). `bytes` must outlive the decoder.
   explicit RangeDecoder(std::span<const uint8_t> bytes);
 
+  // Inline (below): the decoder's hot path.
   int decode_bit(BitModel& model);
   // `count` (0 <= count <= 32) bypass bits, most significant first.
   uint32_t decode_bypass(int count);
@@ -83,5 +95,36 @@ class RangeDecoder {
   uint32_t range_ = 0xFFFFFFFF;
   uint32_t code_ = 0;
 };
+
+inline uint8_t RangeDecoder::next_byte() {
+  if (pos_ < bytes_.size()) return bytes_[pos_++];
+  ++overrun_;
+  return 0;
+}
+
+inline void RangeDecoder::normalize() {
+  // At most once per bit: a coded bit leaves range >= 2^24 / 4096 * 31 > 2^16, a bypass bit
+  // 2^23.
+  while (range_ < kRangeCoderTop) {
+    range_ <<= 8;
+    code_ = (code_ << 8) | next_byte();
+  }
+}
+
+inline int RangeDecoder::decode_bit(BitModel& model) {
+  const uint32_t bound = (range_ >> BitModel::kBits) * model.p0;
+  int bit;
+  if (code_ < bound) {
+    range_ = bound;
+    bit = 0;
+  } else {
+    code_ -= bound;
+    range_ -= bound;
+    bit = 1;
+  }
+  model.update(bit);
+  normalize();
+  return bit;
+}
 
 }  // namespace mc::fmt
