@@ -10,6 +10,11 @@ target_link_libraries(bench_mesh_io PRIVATE mc_codec mc_format mc_warnings draco
 target_compile_definitions(bench_mesh_io PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
 # mesh-io: end
 
+# residuals: begin (bench_residuals: predicted-frame residual codings, zstd 1.1 vs range 1.2)
+add_executable(bench_residuals bench_residuals.cpp)
+target_link_libraries(bench_residuals PRIVATE mc_codec mc_format mc_warnings)
+# residuals: end
+
 # preprocess: begin (bench_preprocess: preprocess, patch extraction and ICP speed)
 if(MC_BUILD_MATCHER)
   add_executable(bench_preprocess bench_preprocess.cpp)

@@ -14,6 +14,7 @@ add_library(mc_codec
   # keyframe-codec: begin
   keyframe_codec.cpp
   predicted_frame.cpp
+  residual_coder.cpp
   encoder.cpp
   decoder.cpp
   # keyframe-codec: end

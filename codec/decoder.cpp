@@ -62,7 +62,7 @@ StatusOr<DecodedFrame> Decoder::decode_one(uint32_t index, const DecodedFrame* r
   } else {
     if (!reference) return internal_error(where + ": predicted frame without its reference");
     frame = decode_predicted_frame(*payload, *reference, header().quantization_bits,
-                                   options_.limits.max_elements);
+                                   options_.limits.max_elements, reader_->format_minor());
     if (!frame.ok()) return frame.status().with_context(where);
   }
   const Mesh& mesh = frame->mesh;

@@ -155,7 +155,8 @@ Status Encoder::write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes
   MC_RETURN_IF_ERROR(writer_->add_frame(chosen.type, reference,
                                         uint32_t(chosen.decoded.mesh.vertex_count()),
                                         uint32_t(chosen.decoded.mesh.triangle_count()),
-                                        chosen.payload));
+                                        chosen.payload,
+                                        key ? 0 : predicted_payload_minor(chosen.payload)));
   bbox_.extend(bounding_box(frame));
   since_keyframe_ = key ? 0 : since_keyframe_ + 1;
   last_ = std::move(chosen.decoded);

@@ -1,11 +1,11 @@
 // Encoder: frames in, a .mcs stream out, in bounded memory (one frame at a time).
 //
 // A group of frames starts with a keyframe (a Draco mesh, codec/keyframe_codec.h); with a
-// FramePredictor, later frames of the group may be predicted frames (format 1.1,
-// codec/predicted_frame.h) that reuse patches of the decoder's reconstruction of the frame
-// before. The loop is closed: the encoder decodes every payload it writes with the decoder's
-// own functions, and that reconstruction is the next frame's reference, so errors do not
-// drift. A predicted frame is written only when it is smaller than the frame's keyframe;
+// FramePredictor, later frames of the group may be predicted frames (format 1.2: range-coded
+// residuals, codec/predicted_frame.h) that reuse patches of the decoder's reconstruction of
+// the frame before. The loop is closed: the encoder decodes every payload it writes with the
+// decoder's own functions, and that reconstruction is the next frame's reference, so errors
+// do not drift. A predicted frame is written only when it is smaller than the frame's keyframe;
 // otherwise, after `gop` frames, or when the predictor finds nothing to reuse, a keyframe.
 #pragma once
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "codec/keyframe_codec.h"
+#include "codec/residual_coder.h"
 #include "format/bytes.h"
 #include "format/compression.h"
 
@@ -15,7 +16,10 @@ namespace {
 using Vec3d = std::array<double, 3>;
 constexpr uint32_t kNone = UINT32_MAX;
 constexpr int kZstdLevel = 19;
-constexpr uint8_t kPayloadFlags = 0;  // reserved, must be 0
+// Payload Flags byte. Bit 0 (since 1.2): the residual deltas are range-coded with contexts
+// (codec/residual_coder.h) instead of zstd-compressed ZigZag varints. Bits 1-7 are reserved.
+constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
+constexpr uint8_t kKnownFlags = kFlagRangeCodedResiduals;
 
 // Reused-vertex adjacency over the reused triangles, in canonical indices; for each vertex
 // only the neighbours that come earlier in canonical order (the decoded ones).
@@ -158,6 +162,93 @@ StatusOr<std::vector<uint8_t>> read_section(fmt::ByteReader& r, uint64_t max_out
   auto raw = fmt::zstd_decompress(bytes, max_output);
   if (!raw.ok()) return raw.status().with_context(std::string("predicted frame ") + name);
   return raw;
+}
+
+// A flag bit this decoder does not know belongs to a newer minor version when the stream is
+// newer than the decoder (kUnsupportedVersion), and is a reserved bit set otherwise (corrupt);
+// range-coded residuals in a stream older than 1.2 are corrupt (1.1 writers never set bit 0).
+Status check_payload_flags(uint8_t flags, uint16_t format_minor) {
+  if ((flags & ~kKnownFlags) != 0) {
+    const std::string what = "predicted frame: unknown payload flags " + std::to_string(flags);
+    if (format_minor > fmt::kFormatMinor)
+      return unsupported_version(what + " in a format 1." + std::to_string(format_minor) +
+                                 " stream (this decoder reads format 1." +
+                                 std::to_string(fmt::kFormatMinor) + ")");
+    return corrupt_stream(what + " (reserved bits set)");
+  }
+  if ((flags & kFlagRangeCodedResiduals) != 0 && format_minor < kMinorRangeCodedResiduals)
+    return corrupt_stream("predicted frame: range-coded residuals in a format 1." +
+                          std::to_string(format_minor) + " stream (they need format 1." +
+                          std::to_string(kMinorRangeCodedResiduals) + ")");
+  return Status();
+}
+
+// The context of the delta of residual component `c` of canonical vertex `i`: from the deltas
+// of the earlier neighbours its prediction averages (the same neighbours, the same filter).
+ResidualContext delta_context(const ResidualPredictor& p, std::span<const int64_t> deltas,
+                              uint32_t i, int c) {
+  uint64_t n = 0, nonzero = 0;
+  int64_t sum = 0;  // |delta| < 2^32 and fewer than 2^31 neighbours: no overflow
+  for (uint32_t k = p.nb.offsets[i]; k < p.nb.offsets[i + 1]; ++k) {
+    const uint32_t j = p.nb.items[k];
+    if (p.layout.owner[j] != p.layout.owner[i] || p.count[j] != p.count[i]) continue;
+    const int64_t d = deltas[p.first[j] + uint32_t(c)];
+    ++n;
+    nonzero += d != 0;
+    sum += d;
+  }
+  return make_residual_context(p.count[i] == 3 ? 1 + c : 0, n, nonzero, sum);
+}
+
+// The range-coded residual section (format 1.2): the deltas, in canonical order.
+std::vector<uint8_t> encode_range_residuals(const ResidualPredictor& p,
+                                            std::span<const int64_t> deltas) {
+  ResidualEncoder enc;
+  for (uint32_t i = 0; i < p.layout.vertices.size(); ++i)
+    for (int c = 0; c < p.count[i]; ++c)
+      enc.put(deltas[p.first[i] + uint32_t(c)], delta_context(p, deltas, i, c));
+  return enc.finish();
+}
+
+Status decode_range_residuals(std::span<const uint8_t> bytes, const ResidualPredictor& p,
+                              std::vector<int32_t>& residuals) {
+  if (residuals.empty()) {
+    if (!bytes.empty())
+      return corrupt_stream("predicted frame: " + std::to_string(bytes.size()) +
+                            " residual bytes but no residuals");
+    return Status();
+  }
+  std::vector<int64_t> deltas(residuals.size());
+  ResidualDecoder dec(bytes);
+  for (uint32_t i = 0; i < p.layout.vertices.size(); ++i)
+    for (int c = 0; c < p.count[i]; ++c) {
+      auto d = dec.get(delta_context(p, deltas, i, c));
+      if (!d.ok()) return d.status().with_context("predicted frame residuals");
+      const int64_t v = *d + p.predict(residuals, i, c);
+      if (v < INT32_MIN || v > INT32_MAX)
+        return corrupt_stream("predicted frame: residual out of range");
+      deltas[p.first[i] + uint32_t(c)] = *d;
+      residuals[p.first[i] + uint32_t(c)] = int32_t(v);
+    }
+  const Status s = dec.finish();
+  return s.with_context("predicted frame residuals");
+}
+
+// The zstd residual section (format 1.1): ZigZag varints of the deltas, in canonical order.
+Status decode_zstd_residuals(fmt::ByteReader& r, uint64_t total, const ResidualPredictor& p,
+                             std::vector<int32_t>& residuals) {
+  MC_ASSIGN_OR_RETURN(auto bytes, read_section(r, 10 * total + 10, "residuals"));
+  fmt::ByteReader rr(bytes);
+  for (uint32_t i = 0; i < p.layout.vertices.size(); ++i)
+    for (int c = 0; c < p.count[i]; ++c) {
+      MC_ASSIGN_OR_RETURN(const int64_t d, rr.read_svarint());
+      const int64_t v = d + p.predict(residuals, i, c);
+      if (v < INT32_MIN || v > INT32_MAX)
+        return corrupt_stream("predicted frame: residual out of range");
+      residuals[p.first[i] + uint32_t(c)] = int32_t(v);
+    }
+  if (!rr.at_end()) return corrupt_stream("predicted frame: bytes after the last residual");
+  return Status();
 }
 
 Vec3d to_d(const Vec3f& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
@@ -307,8 +398,14 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
   return m;
 }
 
+uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
+  const bool range = !payload.empty() && (payload[0] & kFlagRangeCodedResiduals) != 0;
+  return range ? kMinorRangeCodedResiduals : 1;
+}
+
 StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& frame,
-                                                         const Mesh& reference) {
+                                                         const Mesh& reference,
+                                                         ResidualCoding coding) {
   if (frame.labels.size() != reference.triangle_count())
     return invalid_argument("predicted frame: one label per reference triangle needed");
   for (uint32_t l : frame.labels)
@@ -325,7 +422,8 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   const ResidualPredictor predictor{layout, nb, first, count};
 
   fmt::ByteWriter w;
-  w.put_u8(kPayloadFlags);
+  const bool range = coding == ResidualCoding::kRange;
+  w.put_u8(range ? kFlagRangeCodedResiduals : 0);
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
@@ -333,24 +431,32 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
     for (int32_t v : p.translation) w.put_svarint(v);
   }
   MC_RETURN_IF_ERROR(put_section(w, encode_labels(frame.labels)));
-  fmt::ByteWriter res;
+  std::vector<int64_t> deltas(frame.residuals.size());
   for (uint32_t i = 0; i < layout.vertices.size(); ++i)
     for (int c = 0; c < count[i]; ++c)
-      res.put_svarint(int64_t(frame.residuals[first[i] + uint32_t(c)]) -
-                      predictor.predict(frame.residuals, i, c));
-  MC_RETURN_IF_ERROR(put_section(w, res.bytes()));
+      deltas[first[i] + uint32_t(c)] = int64_t(frame.residuals[first[i] + uint32_t(c)]) -
+                                       predictor.predict(frame.residuals, i, c);
+  if (range) {
+    const std::vector<uint8_t> coded = encode_range_residuals(predictor, deltas);
+    w.put_varint(coded.size());
+    w.put_bytes(coded);
+  } else {
+    fmt::ByteWriter res;
+    for (int64_t d : deltas) res.put_svarint(d);
+    MC_RETURN_IF_ERROR(put_section(w, res.bytes()));
+  }
   w.put_varint(frame.remainder.size());
   w.put_bytes(frame.remainder);
   return w.take();
 }
 
 StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
-                                               const Mesh& reference, uint64_t max_elements) {
+                                               const Mesh& reference, uint64_t max_elements,
+                                               uint16_t format_minor) {
   PredictedFrame frame;
   fmt::ByteReader r(payload);
   MC_ASSIGN_OR_RETURN(const uint8_t flags, r.read_u8());
-  if (flags != kPayloadFlags)
-    return corrupt_stream("predicted frame: reserved flags " + std::to_string(flags));
+  MC_RETURN_IF_ERROR(check_payload_flags(flags, format_minor));
   MC_ASSIGN_OR_RETURN(const uint64_t patches, r.read_varint());
   const size_t triangles = reference.triangle_count();
   // Each patch takes at least 7 bytes and reuses at least one triangle.
@@ -383,20 +489,18 @@ StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
   uint64_t total = 0;
   residual_slots(layout, frame.patches, first, count, &total);
   if (total > 3 * max_elements) return limit_exceeded("predicted frame: too many residuals");
-  MC_ASSIGN_OR_RETURN(auto res_bytes, read_section(r, 10 * total + 10, "residuals"));
   const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout, count);
   const ResidualPredictor predictor{layout, nb, first, count};
-  fmt::ByteReader rr(res_bytes);
   frame.residuals.resize(size_t(total));
-  for (uint32_t i = 0; i < layout.vertices.size(); ++i)
-    for (int c = 0; c < count[i]; ++c) {
-      MC_ASSIGN_OR_RETURN(const int64_t d, rr.read_svarint());
-      const int64_t v = d + predictor.predict(frame.residuals, i, c);
-      if (v < INT32_MIN || v > INT32_MAX)
-        return corrupt_stream("predicted frame: residual out of range");
-      frame.residuals[first[i] + uint32_t(c)] = int32_t(v);
-    }
-  if (!rr.at_end()) return corrupt_stream("predicted frame: bytes after the last residual");
+  if ((flags & kFlagRangeCodedResiduals) != 0) {
+    MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
+    if (size > r.remaining())
+      return corrupt_stream("predicted frame: residuals section runs past the payload");
+    MC_ASSIGN_OR_RETURN(auto coded, r.read_bytes(size));
+    MC_RETURN_IF_ERROR(decode_range_residuals(coded, predictor, frame.residuals));
+  } else {
+    MC_RETURN_IF_ERROR(decode_zstd_residuals(r, total, predictor, frame.residuals));
+  }
   MC_ASSIGN_OR_RETURN(const uint64_t remainder_size, r.read_varint());
   if (remainder_size != r.remaining())
     return corrupt_stream("predicted frame: remainder of " + std::to_string(remainder_size) +
@@ -497,9 +601,10 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
 
 StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,
                                               const DecodedFrame& reference,
-                                              int quantization_bits, uint64_t max_elements) {
+                                              int quantization_bits, uint64_t max_elements,
+                                              uint16_t format_minor) {
   MC_ASSIGN_OR_RETURN(PredictedFrame frame,
-                      parse_predicted_frame(payload, reference.mesh, max_elements));
+                      parse_predicted_frame(payload, reference.mesh, max_elements, format_minor));
   return reconstruct_predicted(reference, frame, quantization_bits, max_elements);
 }
 

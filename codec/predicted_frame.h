@@ -1,10 +1,12 @@
-// Predicted frames (format 1.1, spec/FORMAT.md "Predicted frame payload"): a frame rebuilt
+// Predicted frames (format 1.1 and 1.2, spec/FORMAT.md "Predicted frame payload"): a frame rebuilt
 // from the decoded frame before it. Reference triangles are reused in patches (each patch a
 // set of reference triangles the matcher mapped bijectively onto the new frame, thesis ch.
 // 4-5); each patch moves rigidly and each of its vertices then moves by a quantized residual,
 // along the vertex normal or as a vector; what no patch covers (the remainder, with the seam
 // that joins it to the reused region) is a Draco mesh whose seam vertices are welded to reused
-// vertices. This file is the shared part: the payload's syntax and its decoding process.
+// vertices. This file is the shared part: the payload's syntax and its decoding process. The
+// residuals are coded as deltas from a prediction, range-coded with contexts since format 1.2
+// (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads (still decoded).
 // The decoder needs nothing else; the encoder (codec/frame_predictor) fills a PredictedFrame
 // and checks it by decoding it with reconstruct_predicted().
 //
@@ -20,6 +22,7 @@
 
 #include "base/status.h"
 #include "codec/mesh.h"
+#include "format/container.h"
 
 namespace mc {
 
@@ -97,14 +100,31 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& rotation,
 
 int residual_count(ResidualMode mode);
 
+// How a payload codes its residual deltas (its Flags byte).
+enum class ResidualCoding : uint8_t {
+  kZstdVarints,  // format 1.1: ZigZag varints compressed by zstd (flags 0)
+  kRange,        // format 1.2: adaptive binary range coding with contexts (flag bit 0)
+};
+// The first format minor version with range-coded residuals.
+inline constexpr uint16_t kMinorRangeCodedResiduals = 2;
+
+// The oldest format minor version whose decoders read `payload` (a serialized predicted
+// frame): 2 when its residuals are range-coded, else 1. The encoder passes it to the
+// container writer, which stamps the stream with the newest minor its frames need.
+uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
+
 // Payload bytes <-> PredictedFrame. The residual stream is predicted from already decoded
 // neighbours, so both need the reference. parse_predicted_frame() treats the bytes as
 // untrusted: every count is checked against the reference and `max_elements` before it
-// allocates; failures are kCorruptStream or kLimitExceeded.
-StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& frame,
-                                                         const Mesh& reference);
+// allocates; failures are kCorruptStream or kLimitExceeded, and kUnsupportedVersion for a flag
+// of a newer minor version. `format_minor` is the stream's minor version (the container's
+// format_minor()): range-coded residuals in a stream older than 1.2 are corrupt.
+StatusOr<std::vector<uint8_t>> serialize_predicted_frame(
+    const PredictedFrame& frame, const Mesh& reference,
+    ResidualCoding coding = ResidualCoding::kRange);
 StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
-                                               const Mesh& reference, uint64_t max_elements);
+                                               const Mesh& reference, uint64_t max_elements,
+                                               uint16_t format_minor = fmt::kFormatMinor);
 
 // The decoding process: the new frame from the reference and a parsed payload.
 StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
@@ -114,6 +134,7 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
 // Parse + reconstruct.
 StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,
                                               const DecodedFrame& reference,
-                                              int quantization_bits, uint64_t max_elements);
+                                              int quantization_bits, uint64_t max_elements,
+                                              uint16_t format_minor = fmt::kFormatMinor);
 
 }  // namespace mc

@@ -1,9 +1,10 @@
-// The .mcs container, format 1.1 (spec/FORMAT.md): a file header, a sequence header chunk,
+// The .mcs container, format 1.2 (spec/FORMAT.md): a file header, a sequence header chunk,
 // one chunk per frame (a keyframe, or since 1.1 a frame predicted from the one before it)
 // holding the codec's opaque payload, an optional UTF-8 JSON metadata chunk, a frame index
 // chunk, and a fixed-size footer pointing at the index, so any keyframe is found without
-// scanning. Every chunk carries a CRC32C. A writer marks a stream 1.1 only
-// when it holds a predicted frame, so keyframe-only streams are 1.0 byte for byte.
+// scanning. Every chunk carries a CRC32C. A writer marks a stream with the oldest minor version
+// its frames need (1.1 for predicted frames, 1.2 when a payload says it needs 1.2), so
+// keyframe-only streams are 1.0 byte for byte.
 //
 // ContainerWriter writes a stream front to back into a ByteSink and patches the header when
 // it finishes. ContainerReader opens a stream from a ByteSource, checks every count and offset
@@ -30,8 +31,9 @@ namespace mc::fmt {
 // may skip, trailing fields it may ignore, or meanings for reserved types that an older
 // decoder stops on (kUnsupportedVersion); a newer major is rejected. kFormatMinor is the
 // newest minor this library reads and writes; the writer stamps a stream with the oldest minor
-// that can hold it (1.0 without predicted frames, 1.1 with them).
-inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 1;
+// that can hold it (1.0 without predicted frames, 1.1 with them, 1.2 when a payload needs it:
+// the codec's range-coded predicted frames).
+inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 2;
 
 enum class FrameType : uint8_t {
   kKeyframe = 0,   // payload is one Draco-encoded mesh
@@ -90,13 +92,16 @@ class ContainerWriter {
   Status begin(const SequenceHeader& header);
   // Appends frame number frames().size(). A keyframe references itself; a predicted frame
   // references the frame before it and cannot be the first frame (kInvalidArgument otherwise).
+  // `payload_minor` is the oldest minor version whose decoders read the payload (the codec
+  // knows; 0 = whatever the frame type needs), at most kFormatMinor.
   Status add_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
-                   uint32_t triangle_count, std::span<const uint8_t> payload);
+                   uint32_t triangle_count, std::span<const uint8_t> payload,
+                   uint16_t payload_minor = 0);
   // Optional UTF-8 JSON text, written at finish(); a second call replaces the first.
   Status set_metadata(std::string json);
   // Writes metadata, the frame index and the footer, and patches frame_count and the bounding
-  // box into the sequence header, and the minor version into the file header (1 when a
-  // predicted frame was written, else 0).
+  // box into the sequence header, and the minor version into the file header: the largest
+  // payload_minor of the frames, and at least 1 when a predicted frame was written (else 0).
   Status finish(const std::array<float, 3>& bbox_min, const std::array<float, 3>& bbox_max);
 
   const std::vector<FrameInfo>& frames() const { return frames_; }
@@ -117,6 +122,7 @@ class ContainerWriter {
   uint64_t sequence_header_offset_ = 0;
   uint64_t sequence_header_size_ = 0;
   std::vector<FrameInfo> frames_;
+  uint16_t minor_ = 0;  // the minor version the frames so far need
   std::optional<std::string> metadata_;
 };
 

@@ -1,7 +1,8 @@
-// ContainerWriter: writes a .mcs 1.0 or 1.1 stream front to back (spec/FORMAT.md). The file
-// header is written at begin() as 1.0, and the sequence header with placeholder frame count
-// and bounding box; finish() rewrites both in place with their CRCs: the minor version becomes
-// 1 when a predicted frame was written, so a keyframe-only stream stays 1.0 byte for byte.
+// ContainerWriter: writes a .mcs 1.x stream front to back (spec/FORMAT.md). The file header
+// is written at begin() as 1.0, and the sequence header with placeholder frame count and
+// bounding box; finish() rewrites both in place with their CRCs: the minor version becomes the
+// newest one a frame needs (1 for a predicted frame, or what add_frame() was told the payload
+// needs), so a keyframe-only stream stays 1.0 byte for byte.
 // Neither can change size because the patched fields are fixed-width.
 #include <algorithm>
 #include <cmath>
@@ -170,9 +171,13 @@ Status ContainerWriter::check_frame(FrameType type, uint32_t reference, uint32_t
 }
 
 Status ContainerWriter::add_frame(FrameType type, uint32_t reference, uint32_t vertex_count,
-                                  uint32_t triangle_count, std::span<const uint8_t> payload) {
+                                  uint32_t triangle_count, std::span<const uint8_t> payload,
+                                  uint16_t payload_minor) {
   MC_RETURN_IF_ERROR(check_state(State::kOpen, "add_frame"));
   MC_RETURN_IF_ERROR(check_frame(type, reference, vertex_count, triangle_count, payload.size()));
+  if (payload_minor > kFormatMinor)
+    return invalid_argument("add_frame: a payload of format 1." + std::to_string(payload_minor) +
+                            " (this writer writes 1." + std::to_string(kFormatMinor) + ")");
   const uint32_t index = uint32_t(frames_.size());
   // Type, body size and the four counts; then the payload and the CRC, written as they are
   // so that the payload is never copied.
@@ -199,6 +204,8 @@ Status ContainerWriter::add_frame(FrameType type, uint32_t reference, uint32_t v
   MC_RETURN_IF_ERROR(write_or_fail(payload));
   MC_RETURN_IF_ERROR(write_or_fail(crc));
   frames_.push_back(info);
+  const uint16_t type_minor = type == FrameType::kPredicted ? kMinorPredictedFrames : 0;
+  minor_ = std::max({minor_, type_minor, payload_minor});
   return Status();
 }
 
@@ -235,11 +242,8 @@ Status ContainerWriter::finish(const std::array<float, 3>& bbox_min,
     return internal_error("finish: the sequence header changed size");
   }
   Status s = sink_->write_at(sequence_header_offset_, patched.data(), patched.size());
-  const bool predicted = std::any_of(frames_.begin(), frames_.end(), [](const FrameInfo& f) {
-    return f.type == FrameType::kPredicted;
-  });
-  if (s.ok() && predicted) {
-    const std::vector<uint8_t> file_header = encode_file_header(kMinorPredictedFrames);
+  if (s.ok() && minor_ != 0) {
+    const std::vector<uint8_t> file_header = encode_file_header(minor_);
     s = sink_->write_at(0, file_header.data(), file_header.size());
   }
   state_ = s.ok() ? State::kFinished : State::kFailed;

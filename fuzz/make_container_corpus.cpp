@@ -1,7 +1,8 @@
 // Writes the seed corpus of the container fuzz target (fuzz/corpus/container): valid .mcs 1.0
-// streams of a few shapes, 1.1 streams with predicted frames, streams with an extra chunk
-// before the index (skippable: must open; must-understand: must be rejected), 1.1 streams
-// whose index breaks a predicted-frame rule (must be rejected), plus truncated and
+// streams of a few shapes, 1.1 and 1.2 streams with predicted frames (stand-in payloads: the
+// container does not read them; real 1.2 payloads are in fuzz/corpus/decoder), streams with
+// an extra chunk before the index (skippable: must open; must-understand: must be rejected),
+// 1.1 streams whose index breaks a predicted-frame rule (must be rejected), plus truncated and
 // bit-flipped copies, each under 4 KB.
 //   make_container_corpus <output directory>
 #include <cstdio>
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
        with_extra_chunk(stream(2, 30, false, ""), 1, 0x42)},
       {"valid_v1_1_predicted_frames.mcs", stream(7, 24, false, R"({"gop":3})", 3)},
       {"valid_v1_1_predicted_zstd.mcs", stream(5, 300, true, "", 4)},
+      {"valid_v1_2_predicted_frames.mcs", with_minor(stream(7, 24, false, "", 3), 2)},
       {"unsupported_predicted_in_v1_0.mcs", with_minor(stream(3, 20, false, "", 3), 0)},
       {"corrupt_predicted_distance_2.mcs", with_entry(stream(3, 20, false, "", 3), 2, 1, 2)},
       {"corrupt_predicted_distance_0.mcs", with_entry(stream(3, 20, false, "", 3), 1, 1, 0)},

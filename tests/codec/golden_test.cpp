@@ -2,7 +2,9 @@
 // meshes whose counts and checksums are recorded in that folder's checksums.txt
 // ("<file> <frame> <vertices> <triangles> <crc32c of positions then triangles, hex>"), and its
 // file header must say format 1.<minor>. v1.0 holds keyframe-only streams, v1.1 predicted
-// frames with zstd residuals, v1.2 predicted frames with range-coded residuals.
+// frames with zstd residuals, v1.2 predicted frames with range-coded residuals. A file name in
+// two folders is the same frames in two versions (v1.2/static-0-3 is v1.1/static-0-3 with its
+// predicted frames written again with range-coded residuals): both must decode alike.
 //
 // To add a golden stream: encode it with a released mcenc, put it in the folder of its format
 // version, and run this test once with MC_WRITE_GOLDEN_CHECKSUMS=1 to rewrite the checksums.txt
@@ -33,7 +35,7 @@ struct GoldenVersion {
   const char* folder;
   uint16_t minor;
 };
-constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}};
+constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}};
 
 std::string mesh_checksum(const Mesh& mesh) {
   uint32_t crc = fmt::crc32c(mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));
@@ -100,6 +102,25 @@ TEST(Golden, EveryGoldenStreamDecodesToItsRecordedChecksums) {
     SCOPED_TRACE(v.folder);
     check_golden_folder(v);
   }
+}
+
+TEST(Golden, TheSameFramesDecodeAlikeInEveryVersion) {
+  std::map<std::string, std::vector<std::string>> seen;  // file name -> lines without the name
+  size_t pairs = 0;
+  for (const GoldenVersion& v : kGoldenVersions) {
+    for (const fs::path& f : golden_files(kGoldenRoot / v.folder)) {
+      std::vector<std::string> lines = decode_lines(f);
+      for (std::string& line : lines) line = line.substr(line.find(' '));
+      const std::string name = f.filename().string();
+      if (auto it = seen.find(name); it != seen.end()) {
+        EXPECT_EQ(lines, it->second) << name << " in " << v.folder;
+        ++pairs;
+      } else {
+        seen.emplace(name, std::move(lines));
+      }
+    }
+  }
+  EXPECT_GE(pairs, 1u);
 }
 
 }  // namespace

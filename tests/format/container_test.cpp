@@ -786,6 +786,54 @@ TEST(ContainerV1_1, MinorIsOneOnlyWithPredictedFrames) {
   }
 }
 
+// ---- Format 1.2: the minor version a payload needs ------------------------------------------
+
+// The writer stamps the newest minor any frame needs: the frame type's (1 for predicted
+// frames) or what add_frame() was told the payload needs (the codec's range-coded predicted
+// frames need 1.2).
+TEST(ContainerV1_2, MinorIsTheNewestAFrameNeeds) {
+  struct Case {
+    std::vector<std::pair<bool, uint16_t>> frames;  // keyframe?, payload minor
+    uint16_t minor;
+  };
+  const std::vector<Case> cases = {{{{true, 0}, {false, 2}, {false, 1}}, 2},
+                                   {{{true, 0}, {false, 1}, {true, 0}, {false, 2}}, 2},
+                                   {{{true, 0}, {false, 0}}, 1},
+                                   {{{true, 0}, {false, 1}}, 1},
+                                   {{{true, 0}, {true, 0}}, 0},
+                                   {{{true, 2}}, 2}};
+  for (const Case& c : cases) {
+    MemorySink sink;
+    ContainerWriter w(&sink);
+    ASSERT_TRUE(w.begin(test_header()).ok());
+    for (uint32_t i = 0; i < c.frames.size(); ++i) {
+      const auto [key, payload_minor] = c.frames[i];
+      const Status s = w.add_frame(key ? FrameType::kKeyframe : FrameType::kPredicted,
+                                   key ? i : i - 1, 1, 1, payload_for(i, 5), payload_minor);
+      ASSERT_TRUE(s.ok()) << s.to_string();
+    }
+    ASSERT_TRUE(w.finish(kMin, kMax).ok());
+    const std::vector<uint8_t> bytes = sink.take();
+    EXPECT_EQ(load_le16(&bytes[6]), c.minor);
+    EXPECT_EQ(load_le32(&bytes[12]), crc32c(bytes.data(), 12));
+    auto r = open_bytes(bytes);
+    ASSERT_TRUE(r.ok()) << r.status().to_string();
+    EXPECT_EQ(r->format_minor(), c.minor);
+  }
+}
+
+TEST(ContainerWriterV1_2, RefusesAPayloadOfANewerMinor) {
+  MemorySink sink;
+  ContainerWriter w(&sink);
+  ASSERT_TRUE(w.begin(test_header()).ok());
+  ASSERT_TRUE(w.add_frame(FrameType::kKeyframe, 0, 1, 1, {}).ok());
+  const Status s = w.add_frame(FrameType::kPredicted, 0, 1, 1, {}, uint16_t(kFormatMinor + 1));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.to_string();
+  ASSERT_TRUE(w.add_frame(FrameType::kPredicted, 0, 1, 1, {}, kFormatMinor).ok());
+  ASSERT_TRUE(w.finish(kMin, kMax).ok());
+  EXPECT_EQ(w.frames().size(), 2u);
+}
+
 TEST(ContainerWriterV1_1, RefusesMisplacedPredictedFrames) {
   MemorySink sink;
   ContainerWriter w(&sink);

@@ -1,0 +1,165 @@
+// bench_residuals: the predicted-frame residual codings side by side on the same frames. For
+// each predicted frame of the given .mcs streams it parses the payload (either coding), writes
+// the same PredictedFrame again with format 1.1's zstd varints and with format 1.2's range
+// coding (codec/residual_coder.h), and prints the order-0 entropy of the deltas (H0, bytes),
+// the residual section (with its size varint) and the payload in bytes, and the CPU time to
+// parse and to decode each payload (best of --runs). Because both codings serialize one PredictedFrame, the comparison does not
+// depend on the encoder that planned it.
+//
+// Usage: bench_residuals [--runs N] STREAM.mcs...
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "codec/decoder.h"
+#include "codec/predicted_frame.h"
+#include "format/bytes.h"
+#include "format/compression.h"
+
+namespace {
+
+using namespace mc;
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
+
+// Best of `runs` CPU timings of `f` (the machine is shared: wall time measures neighbours).
+template <typename F>
+double best_of(int runs, F&& f) {
+  double best = 1e300;
+  for (int r = 0; r < runs; ++r) {
+    const double c = thread_cpu_seconds();
+    f();
+    best = std::min(best, thread_cpu_seconds() - c);
+  }
+  return best;
+}
+
+// A payload's residual section: its bytes, and its size with the size varint.
+std::span<const uint8_t> residual_section(std::span<const uint8_t> payload, size_t* bytes) {
+  fmt::ByteReader r(payload);
+  (void)r.read_u8();
+  const uint64_t patches = *r.read_varint();
+  for (uint64_t k = 0; k < patches; ++k) {
+    (void)r.read_u8();
+    for (int v = 0; v < 6; ++v) (void)r.read_svarint();
+  }
+  (void)r.read_bytes(*r.read_varint());
+  const size_t start = r.remaining();
+  const std::span<const uint8_t> section = *r.read_bytes(*r.read_varint());
+  *bytes = start - r.remaining();
+  return section;
+}
+
+// Order-0 entropy, in bytes, of the deltas a 1.1 payload codes (its zstd section holds them
+// as ZigZag varints).
+double delta_entropy_bytes(std::span<const uint8_t> zstd_payload, size_t count) {
+  size_t unused = 0;
+  const auto section = residual_section(zstd_payload, &unused);
+  if (section.empty()) return 0;
+  const std::vector<uint8_t> raw = *fmt::zstd_decompress(section, 10 * count + 10);
+  fmt::ByteReader r(raw);
+  std::map<int64_t, size_t> counts;
+  for (size_t i = 0; i < count; ++i) ++counts[*r.read_svarint()];
+  double bits = 0;
+  for (const auto& [v, c] : counts) bits -= double(c) * std::log2(double(c) / double(count));
+  return bits / 8;
+}
+
+struct Totals {
+  size_t frames = 0, residuals = 0;
+  size_t zstd_section = 0, range_section = 0, zstd_payload = 0, range_payload = 0;
+  double entropy = 0;
+  double parse_zstd = 0, parse_range = 0, decode_zstd = 0, decode_range = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 20;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc)
+      runs = std::max(1, std::atoi(argv[++i]));
+    else
+      files.push_back(argv[i]);
+  }
+  if (files.empty()) {
+    std::fprintf(stderr, "usage: bench_residuals [--runs N] STREAM.mcs...\n");
+    return 1;
+  }
+  for (const std::string& file : files) {
+    auto decoder = Decoder::open_file(file);
+    if (!decoder.ok()) {
+      std::fprintf(stderr, "%s\n", decoder.status().to_string().c_str());
+      return 3;
+    }
+    const int qp = decoder->header().quantization_bits;
+    std::printf("%s\n%5s %6s %7s %9s %9s %8s %9s %9s %8s %8s %8s %8s\n", file.c_str(),
+                "frame", "resid", "H0", "zstd sec", "range sec", "saving", "zstd pay",
+                "range pay", "parse z", "parse r", "decode z", "decode r");
+    Totals t;
+    for (uint32_t i = 1; i < decoder->frame_count(); ++i) {
+      if (decoder->frames()[i].type != fmt::FrameType::kPredicted) continue;
+      auto ref = decoder->decode_frame_state(i - 1);
+      auto payload = decoder->frame_payload(i);
+      if (!ref.ok() || !payload.ok()) return 3;
+      auto frame = parse_predicted_frame(*payload, ref->mesh, uint64_t(1) << 28);
+      if (!frame.ok()) {
+        std::fprintf(stderr, "frame %u: %s\n", i, frame.status().to_string().c_str());
+        return 3;
+      }
+      const auto zstd =
+          *serialize_predicted_frame(*frame, ref->mesh, ResidualCoding::kZstdVarints);
+      const auto range = *serialize_predicted_frame(*frame, ref->mesh, ResidualCoding::kRange);
+      const double pz = best_of(runs, [&] {
+        (void)parse_predicted_frame(zstd, ref->mesh, uint64_t(1) << 28, 1);
+      });
+      const double pr = best_of(runs, [&] {
+        (void)parse_predicted_frame(range, ref->mesh, uint64_t(1) << 28, 2);
+      });
+      const double dz = best_of(runs, [&] {
+        (void)decode_predicted_frame(zstd, *ref, qp, uint64_t(1) << 28, 1);
+      });
+      const double dr = best_of(runs, [&] {
+        (void)decode_predicted_frame(range, *ref, qp, uint64_t(1) << 28, 2);
+      });
+      size_t sz = 0, sr = 0;
+      (void)residual_section(zstd, &sz);
+      (void)residual_section(range, &sr);
+      const double h0 = delta_entropy_bytes(zstd, frame->residuals.size());
+      std::printf("%5u %6zu %7.0f %9zu %9zu %7.1f%% %9zu %9zu %7.3fms %7.3fms %7.3fms %7.3fms\n",
+                  i, frame->residuals.size(), h0, sz, sr, 100.0 * (1.0 - double(sr) / double(sz)),
+                  zstd.size(), range.size(), pz * 1e3, pr * 1e3, dz * 1e3, dr * 1e3);
+      ++t.frames;
+      t.residuals += frame->residuals.size();
+      t.entropy += h0;
+      t.zstd_section += sz;
+      t.range_section += sr;
+      t.zstd_payload += zstd.size();
+      t.range_payload += range.size();
+      t.parse_zstd += pz;
+      t.parse_range += pr;
+      t.decode_zstd += dz;
+      t.decode_range += dr;
+    }
+    if (t.frames == 0) continue;
+    const double n = double(t.frames);
+    std::printf("%5s %6.0f %7.1f %9.1f %9.1f %7.1f%% %9.1f %9.1f %7.3fms %7.3fms %7.3fms "
+                "%7.3fms\n",
+                "mean", double(t.residuals) / n, t.entropy / n, double(t.zstd_section) / n,
+                double(t.range_section) / n,
+                100.0 * (1.0 - double(t.range_section) / double(t.zstd_section)),
+                double(t.zstd_payload) / n, double(t.range_payload) / n, t.parse_zstd / n * 1e3,
+                t.parse_range / n * 1e3, t.decode_zstd / n * 1e3, t.decode_range / n * 1e3);
+  }
+  return 0;
+}
