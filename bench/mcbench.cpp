@@ -49,6 +49,7 @@ struct Options {
   bool intra = false;      // keyframes only (format 1.0); else predicted frames too
   uint32_t gop = 30;
   double max_error = 1e-3;
+  double residual_slack = mc::PredictorOptions().residual_slack;
   std::string json_path;
   std::vector<std::string> sequences;
 };
@@ -168,6 +169,7 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   eo.gop = opt.gop;
   PredictorOptions po;
   po.max_error = opt.max_error;
+  po.residual_slack = opt.residual_slack;
   MatcherPredictor predictor(po);
   if (!opt.intra) eo.predictor = &predictor;
   fmt::MemorySink sink;
@@ -450,6 +452,9 @@ int main(int argc, char** argv) {
   app.add_option("--json", opt.json_path, "also write the results as JSON");
   app.add_flag("--intra", opt.intra, "keyframes only (format 1.0)");
   app.add_option("--gop", opt.gop, "longest keyframe interval");
+  app.add_option("--residual-slack", opt.residual_slack,
+                 "steps a residual may be off its fitted value to cost fewer bits (0.5: rounding)")
+      ->check(CLI::Range(0.5, 8.0));
   app.add_option("--max-error", opt.max_error,
                  "largest Hausdorff distance of a predicted frame, relative to the diagonal");
   try {

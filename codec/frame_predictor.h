@@ -54,6 +54,12 @@ struct PredictorOptions {
   match::MatchOptions match;  // seeding defaults to kIdentity (consecutive frames)
   uint32_t min_component_triangles = 32;  // smaller reused components are not worth a seam
   int fit_iterations = 4;  // Gauss-Newton steps fitting reused vertices to the new frame
+  // Rate-distortion choice of the normal residuals: each may be any integer within this many
+  // quantization steps of its fitted offset, and the one nearest to the decoder's prediction
+  // is taken (0.5: plain rounding). Where the decoded frame would then exceed the bound, the
+  // residuals around the place go back to rounding before any reuse is dropped.
+  // Measured on static and rigid frames 0-7 (spec/MATCHING.md, "Reuse in the codec"): 1.5.
+  double residual_slack = 1.5;
   int max_rounds = 6;                    // plans tried (the last drops whole components)
   int max_seam_repairs = 10;  // seams that could not be closed, planned again without a round
   // Patch sources. Components: each connected component of the reference, aligned whole by

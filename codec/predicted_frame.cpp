@@ -71,6 +71,21 @@ EarlierNeighbours earlier_neighbours(const Mesh& reference, std::span<const uint
   return out;
 }
 
+int64_t neighbour_mean(std::span<const uint32_t> offsets, std::span<const uint32_t> items,
+                       std::span<const uint32_t> owner, std::span<const uint32_t> first,
+                       std::span<const uint8_t> count, std::span<const int32_t> residuals,
+                       uint32_t i, int c) {
+  int64_t sum = 0, n = 0;
+  for (uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+    const uint32_t j = items[k];
+    if (owner[j] != owner[i] || count[j] != count[i]) continue;
+    sum += residuals[first[j] + uint32_t(c)];
+    ++n;
+  }
+  if (n == 0) return 0;
+  return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+}
+
 // Prediction of residual component `c` of canonical vertex `i`: the rounded mean of the same
 // component of its earlier neighbours with the same owner patch (0 when there are none).
 struct ResidualPredictor {
@@ -79,15 +94,7 @@ struct ResidualPredictor {
   const std::vector<uint32_t>& first;  // per canonical vertex: index of its first residual
   const std::vector<uint8_t>& count;   // per canonical vertex: residual count
   int64_t predict(std::span<const int32_t> residuals, uint32_t i, int c) const {
-    int64_t sum = 0, n = 0;
-    for (uint32_t k = nb.offsets[i]; k < nb.offsets[i + 1]; ++k) {
-      const uint32_t j = nb.items[k];
-      if (layout.owner[j] != layout.owner[i] || count[j] != count[i]) continue;
-      sum += residuals[first[j] + uint32_t(c)];
-      ++n;
-    }
-    if (n == 0) return 0;
-    return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+    return neighbour_mean(nb.offsets, nb.items, layout.owner, first, count, residuals, i, c);
   }
 };
 
@@ -597,6 +604,19 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
       mesh.triangles.push_back({index[t[0]], index[t[1]], index[t[2]]});
   }
   return out;
+}
+
+ResidualPrediction::ResidualPrediction(const Mesh& reference, std::span<const uint32_t> labels,
+                                       std::span<const PatchMotion> patches)
+    : layout_(reuse_layout(reference, labels)) {
+  residual_slots(layout_, patches, first_, count_, &total_);
+  EarlierNeighbours nb = earlier_neighbours(reference, labels, layout_, count_);
+  offsets_ = std::move(nb.offsets);
+  items_ = std::move(nb.items);
+}
+
+int64_t ResidualPrediction::predict(std::span<const int32_t> residuals, uint32_t i, int c) const {
+  return neighbour_mean(offsets_, items_, layout_.owner, first_, count_, residuals, i, c);
 }
 
 StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,

@@ -131,6 +131,27 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
                                              const PredictedFrame& frame, int quantization_bits,
                                              uint64_t max_elements);
 
+// The payload's residual prediction (the rounded mean of the earlier same-owner neighbours,
+// "Decoding process"), for an encoder that chooses residuals knowing what the decoder will
+// predict: a residual equal to its prediction is the cheapest to code.
+class ResidualPrediction {
+ public:
+  ResidualPrediction(const Mesh& reference, std::span<const uint32_t> labels,
+                     std::span<const PatchMotion> patches);
+  // The prediction of component `c` of canonical vertex `i`, from the residuals (laid out as
+  // PredictedFrame::residuals) of the vertices before i.
+  int64_t predict(std::span<const int32_t> residuals, uint32_t i, int c) const;
+  uint32_t first(uint32_t i) const { return first_[i]; }  // index of i's first residual
+  uint8_t count(uint32_t i) const { return count_[i]; }
+  uint64_t total() const { return total_; }
+
+ private:
+  ReuseLayout layout_;
+  std::vector<uint32_t> offsets_, items_, first_;
+  std::vector<uint8_t> count_;
+  uint64_t total_ = 0;
+};
+
 // Parse + reconstruct.
 StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,
                                               const DecodedFrame& reference,

@@ -32,6 +32,7 @@ struct Options {
   bool intra = false;
   uint32_t gop = 30;
   double max_error = PredictorOptions().max_error;
+  double residual_slack = PredictorOptions().residual_slack;
   std::string seeding = "identity";
   std::string patches = "auto";
   bool errors = true;
@@ -119,6 +120,9 @@ Status run(const Options& o) {
   if (!(o.max_error > 0.0)) return invalid_argument("--max-error must be positive");
   PredictorOptions po;
   po.max_error = o.max_error;
+  if (!(o.residual_slack >= 0.5 && o.residual_slack <= 8.0))
+    return invalid_argument("--residual-slack must lie in [0.5, 8]");
+  po.residual_slack = o.residual_slack;
   if (o.seeding == "identity") po.match.seeding = match::Seeding::kIdentity;
   else if (o.seeding == "descriptors") po.match.seeding = match::Seeding::kDescriptors;
   else return invalid_argument("--seeding must be identity or descriptors");
@@ -268,6 +272,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-error", o.max_error,
                  "largest error of reused geometry, relative to the bounding-box diagonal")
+      ->capture_default_str();
+  app.add_option("--residual-slack", o.residual_slack,
+                 "residuals may be this many quantization steps off their fitted value to "
+                 "cost fewer bits (0.5: rounding; 0.5-8)")
       ->capture_default_str();
   app.add_option("--seeding", o.seeding,
                  "patch seeds: identity (consecutive frames, fast) or descriptors (thesis ch. 3)")

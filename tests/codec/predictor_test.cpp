@@ -220,8 +220,11 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
 // tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
 // seams used to fail from a keyframe reference ("the seam left irregular edges": remainder
 // edges snapped onto both ends of a one-triangle neck of the reused region, or onto a reused
-// boundary edge from the reused side). They are predicted now, and the decoded frame is as
-// closed and manifold as the input, within the bound.
+// boundary edge from the reused side). Their seams close now, and the decoded frame is as
+// closed and manifold as the input, within the bound. Frame 26 may end as a keyframe for the
+// error bound instead (since the far-place rule drops reuse around places above 0.95x the bound
+// in the first three rounds, not 0.7x, its plan is still above the bound after the 6 rounds; with
+// 0.7x it was a predicted frame only 10% smaller than its keyframe), never for the seam.
 TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
@@ -241,6 +244,10 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     MatcherPredictor predictor;
     auto plan = predictor.predict(reference, *frame, settings);
     ASSERT_TRUE(plan.ok()) << plan.status().to_string();
+    if (index == 26 && !plan->has_value()) {
+      EXPECT_EQ(predictor.last_stats().failure, "decoded Hausdorff distance above --max-error");
+      continue;
+    }
     ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
     auto bytes = serialize_predicted_frame(**plan, reference.mesh);
     ASSERT_TRUE(bytes.ok());
@@ -257,6 +264,51 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error)
         << "frame " << index;
   }
+}
+
+// Rate-distortion residuals (PredictorOptions::residual_slack): a residual may be any integer
+// within the slack of its fitted offset, and the one equal to the decoder's prediction costs
+// least. On a re-tessellated static frame that codes fewer bits than rounding, leaves more
+// residuals equal to their prediction, and still keeps the decoded frame within the bound.
+TEST(Predictor, ResidualSlackCostsFewerBitsWithinTheBound) {
+  const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kStatic, 5);
+  const KeyframeSettings settings;
+  auto key = encode_keyframe(frames[3], settings);
+  ASSERT_TRUE(key.ok());
+  auto key_mesh = decode_keyframe(*key);
+  ASSERT_TRUE(key_mesh.ok());
+  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  struct Result {
+    size_t bytes = 0;
+    size_t at_prediction = 0;  // residuals equal to their prediction
+  };
+  auto predict = [&](double slack) -> Result {
+    PredictorOptions po;
+    po.residual_slack = slack;
+    MatcherPredictor predictor(po);
+    auto plan = predictor.predict(reference, frames[4], settings);
+    EXPECT_TRUE(plan.ok() && plan->has_value()) << "slack " << slack;
+    if (!plan.ok() || !plan->has_value()) return {};
+    const PredictedFrame& f = **plan;
+    auto bytes = serialize_predicted_frame(f, reference.mesh);
+    EXPECT_TRUE(bytes.ok());
+    auto decoded = decode_predicted_frame(*bytes, reference, settings.quantization_bits,
+                                          uint64_t(1) << 28);
+    EXPECT_TRUE(decoded.ok());
+    if (!bytes.ok() || !decoded.ok()) return {};
+    EXPECT_LE(hausdorff_rel(frames[4], decoded->mesh), po.max_error) << "slack " << slack;
+    Result r{bytes->size(), 0};
+    const ResidualPrediction prediction(reference.mesh, f.labels, f.patches);
+    const size_t n = reuse_layout(reference.mesh, f.labels).vertices.size();
+    for (uint32_t i = 0; i < uint32_t(n); ++i)
+      for (int c = 0; c < prediction.count(i); ++c)
+        r.at_prediction += f.residuals[prediction.first(i) + uint32_t(c)] ==
+                           prediction.predict(f.residuals, i, c);
+    return r;
+  };
+  const Result rounded = predict(0.5), slack = predict(PredictorOptions().residual_slack);
+  EXPECT_GT(slack.at_prediction, rounded.at_prediction);
+  EXPECT_LT(slack.bytes * 10, rounded.bytes * 9);  // at least 10% smaller
 }
 
 }  // namespace
