@@ -99,7 +99,8 @@ TEST_F(ToolsTest, UsageErrorsExitOne) {
   EXPECT_EQ(run(std::string(MCENC)), 1);
   EXPECT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --qp 40"), 1);
   EXPECT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --bogus"), 1);
-  for (const char* bad : {" --patches nope", " --seeding nope", " --max-error 0"})
+  for (const char* bad : {" --patches nope", " --seeding nope", " --max-error 0",
+                          " --residual-slack 0.2", " --residual-slack 9"})
     EXPECT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + bad), 1) << bad;
   EXPECT_EQ(run(std::string(MCDEC) + " x.mcs"), 1);
   EXPECT_FALSE(fs::exists(path("a.mcs")));
