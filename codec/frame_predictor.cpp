@@ -843,14 +843,11 @@ StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reu
   stats_.remainder_triangles = remainder;
   stats_.seam_triangles = uint32_t(seam_.fill.size());
   if (rem.triangles.empty()) return std::vector<uint8_t>();
-  // Draco quantizes the remainder's positions over its own bounding box: the fewest bits whose
-  // step is still at most the stream's keep the keyframe's precision (a remainder a quarter of
-  // the frame's size needs two bits less per coordinate). The Draco bitstream carries its
-  // quantization, so the decoder needs nothing more.
-  KeyframeSettings rs = settings_;
-  while (rs.quantization_bits > 1 && residual_step(rem, rs.quantization_bits - 1) <= step_)
-    --rs.quantization_bits;
-  return encode_labelled_mesh(rem, weld, rs);
+  // At the stream's qp over the remainder's own bounding box: a finer step than the keyframe's
+  // where the remainder is small. (Coding it at the stream's step instead saved 0.5% on
+  // static/rigid frames 0-7 and cost tvmc-collision 1.909x -> 1.847x: the coarser remainder
+  // vertices spend the error budget, and more plans fail the check.)
+  return encode_labelled_mesh(rem, weld, settings_);
 }
 
 // Reused vertices (canonical indices) of the decoded triangles where the decoded frame and the
