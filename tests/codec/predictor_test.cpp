@@ -95,13 +95,14 @@ std::vector<Mesh>* PredictedStatic::frames_ = nullptr;
 Encoded* PredictedStatic::encoded_ = nullptr;
 
 // A shape that is only re-tessellated is rebuilt from its reference: measured 4 of 4 frames
-// predicted, each 13-16% of its keyframe, 99.1-100% of the area reused.
+// predicted, each 4.8-9.0% of its keyframe (13-16% before the rate-distortion residuals and
+// the format 1.2 residual coder), 99.3-100% of the area reused.
 TEST_F(PredictedStatic, PredictsAndSavesBytes) {
   uint32_t predicted = 0;
   for (const FrameStats& s : encoded_->stats)
     if (s.type == fmt::FrameType::kPredicted) {
       ++predicted;
-      EXPECT_LT(s.bytes * 3, s.draco_bytes) << "frame " << s.index;
+      EXPECT_LT(s.bytes * 6, s.draco_bytes) << "frame " << s.index;
       EXPECT_GT(s.reused_area_fraction, 0.9) << "frame " << s.index;
     }
   EXPECT_GE(predicted, 3u);
