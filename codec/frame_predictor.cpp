@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <queue>
@@ -166,6 +167,9 @@ class Planner {
   match::UnionFind vertex_connected(std::span<const uint32_t> labels) const;
   // Plans a predicted frame from patches_ (labels, placement, cover, seam, checks).
   StatusOr<std::optional<PredictedFrame>> plan();
+  // One plan; `broad`: far places are dropped by far_fraction's broad rule from the first round.
+  StatusOr<std::optional<PredictedFrame>> plan_once(bool broad);
+  double lowest_over_bound_ = 0;  // of plan_once's failed checks: the lowest Hausdorff (rel.)
   void reset_plan();
   void initial_labels();
   bool clean_reuse();                // topology of the reused region; true if it changed
@@ -237,11 +241,17 @@ constexpr int kMaxTightenings = 3;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
 // A failed check drops the reuse around the decoded triangles farther than a fraction of the
-// bound from the new frame (either way): 0.95 in the first round, 0.05 less in each next one,
-// down to 0.7. (0.7 from the first round cut static30 frames to 90% reuse, 2.5-3.5 KB, where
-// the only place over the bound was one seam triangle; 0.95 in every round left tvmc-collision
-// frame 26 over the bound after the 6 rounds.)
-double far_fraction(int round) { return round < 3 ? 0.95 : 0.7; }
+// bound from the new frame (either way): 0.95 in the first three rounds, then 0.7 (the broad
+// rule). (0.7 from the first round cut static30 frames to 90% reuse, 2.5-3.5 KB, where the only
+// place over the bound was one seam triangle; 0.95 in every round left tvmc-collision frame 26
+// over the bound after the 6 rounds.)
+double far_fraction(int round, bool broad) { return !broad && round < 3 ? 0.95 : 0.7; }
+// A plan that fails (above the bound, or at a seam after dropping far places) having come
+// within this factor of the bound is planned once more with the broad rule from the first
+// round (frames far above it, as on `blobs`, are not: the second plan would only double their
+// time).
+constexpr double kBroadRetryFactor = 1.5;
+constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error";
 constexpr double kSampledMargin = 0.99;
 
 Status Planner::prepare() {
@@ -1086,7 +1096,22 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
 }
 
 StatusOr<std::optional<PredictedFrame>> Planner::plan() {
+  const PredictorStats before = stats_;
+  MC_ASSIGN_OR_RETURN(auto gentle, plan_once(false));
+  if (gentle || !(lowest_over_bound_ <= kBroadRetryFactor * options_.max_error)) return gentle;
+  const double gentle_seconds = stats_.plan_seconds;
+  const uint32_t gentle_rounds = stats_.rounds;
+  stats_ = before;
+  reset_plan();
+  MC_ASSIGN_OR_RETURN(auto broad, plan_once(true));
+  stats_.plan_seconds += gentle_seconds;
+  stats_.rounds += gentle_rounds;
+  return broad;
+}
+
+StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
   const auto start = std::chrono::steady_clock::now();
+  lowest_over_bound_ = std::numeric_limits<double>::infinity();
   if (patches_.empty()) {
     stats_.failure = "no patch to reuse";
     return std::optional<PredictedFrame>();
@@ -1174,11 +1199,12 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
                  largest_grid_distance(T_, d_finder, T_.triangle_count()));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
+      lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);
       // Drop the reuse where the two surfaces are far apart (the remainder takes it) and plan
       // again; the last round gives up.
       if (round + 1 < options_.max_rounds) {
         MC_ASSIGN_OR_RETURN(std::vector<uint32_t> far,
-                            far_reused_vertices(decoded, far_fraction(round)));
+                            far_reused_vertices(decoded, far_fraction(round, broad)));
         // First the residuals there go back to rounding (no round spent, once per place).
         if (tightenings < kMaxTightenings && tighten_around(far)) {
           ++tightenings;
@@ -1186,12 +1212,12 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
           continue;
         }
         if (!far.empty()) {
-          seam_failure_ = "decoded Hausdorff distance above --max-error";
+          seam_failure_ = kOverBound;
           drop_around(far, false);
           continue;
         }
       }
-      stats_.failure = "decoded Hausdorff distance above --max-error";
+      stats_.failure = kOverBound;
       stats_.plan_seconds = seconds_since(start);
       return std::optional<PredictedFrame>();
     }

@@ -221,11 +221,9 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
 // tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
 // seams used to fail from a keyframe reference ("the seam left irregular edges": remainder
 // edges snapped onto both ends of a one-triangle neck of the reused region, or onto a reused
-// boundary edge from the reused side). Their seams close now, and the decoded frame is as
-// closed and manifold as the input, within the bound. Frame 26 may end as a keyframe for the
-// error bound instead (since the far-place rule drops reuse around places above 0.95x the bound
-// in the first three rounds, not 0.7x, its plan is still above the bound after the 6 rounds; with
-// 0.7x it was a predicted frame only 10% smaller than its keyframe), never for the seam.
+// boundary edge from the reused side). They are predicted now, and the decoded frame is as
+// closed and manifold as the input, within the bound. (Frame 26 is planned by the broad
+// far-place rule: the gentle one leaves it above the bound, frame_predictor.cpp far_fraction.)
 TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
@@ -245,10 +243,6 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     MatcherPredictor predictor;
     auto plan = predictor.predict(reference, *frame, settings);
     ASSERT_TRUE(plan.ok()) << plan.status().to_string();
-    if (index == 26 && !plan->has_value()) {
-      EXPECT_EQ(predictor.last_stats().failure, "decoded Hausdorff distance above --max-error");
-      continue;
-    }
     ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
     auto bytes = serialize_predicted_frame(**plan, reference.mesh);
     ASSERT_TRUE(bytes.ok());
