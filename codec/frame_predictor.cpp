@@ -196,7 +196,7 @@ class Planner {
   // Marks the reference vertices of `canonical` and their neighbours tight; true if any was
   // not (and residual slack is in use).
   bool tighten_around(std::span<const uint32_t> canonical);
-  // `fraction`: of the bound (kFarFraction, lower in later rounds).
+  // `fraction`: of the bound (far_fraction: 0.95 in the first rounds, then 0.7).
   StatusOr<std::vector<uint32_t>> far_reused_vertices(const DecodedFrame& decoded,
                                                       double fraction) const;
 

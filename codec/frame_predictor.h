@@ -14,7 +14,9 @@
 //      where the motion alone fits); vertices still beyond the tolerance, folded triangles,
 //      and triangles that would make the reused region non-manifold are dropped from the
 //      reuse, and the placement is redone until nothing changes; then fits the normal
-//      residuals to the new surface by two-sided least squares;
+//      residuals to the new surface by two-sided least squares, and takes for each the
+//      integer nearest to the decoder's prediction within `residual_slack` steps of its
+//      fitted value (capped where the fit leaves little room under the bound);
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
 //   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex, keeping
@@ -28,8 +30,11 @@
 //   5. codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
 //      welded to reused vertices (so the decoded frame has no crack at the seam);
 //   6. decodes the plan and measures its Hausdorff distance to the new frame: above
-//      `max_error`, the reuse around the far places is dropped and the frame planned again
-//      (a bounded number of rounds; then no prediction).
+//      `max_error`, the residuals around the far places are rounded again, then the reuse
+//      around them is dropped and the frame planned again (a bounded number of rounds, the
+//      first ones dropping only around places above 0.95x the bound; a plan that failed
+//      within 1.5x the bound is planned once more dropping above 0.7x from the start; then no
+//      prediction).
 //
 // A remainder vertex too far from every reused boundary vertex (an island of the remainder
 // inside the reused region) gets a hole cut above it and the plan is redone, a bounded number
