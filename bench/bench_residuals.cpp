@@ -45,18 +45,9 @@ double best_of(int runs, F&& f) {
 
 // A payload's residual section: its bytes, and its size with the size varint.
 std::span<const uint8_t> residual_section(std::span<const uint8_t> payload, size_t* bytes) {
-  fmt::ByteReader r(payload);
-  (void)r.read_u8();
-  const uint64_t patches = *r.read_varint();
-  for (uint64_t k = 0; k < patches; ++k) {
-    (void)r.read_u8();
-    for (int v = 0; v < 6; ++v) (void)r.read_svarint();
-  }
-  (void)r.read_bytes(*r.read_varint());
-  const size_t start = r.remaining();
-  const std::span<const uint8_t> section = *r.read_bytes(*r.read_varint());
-  *bytes = start - r.remaining();
-  return section;
+  const ResidualSectionSpan at = *locate_residual_section(payload);
+  *bytes = at.end - at.start;
+  return payload.subspan(at.begin, at.end - at.begin);
 }
 
 // Order-0 entropy, in bytes, of the deltas a 1.1 payload codes (its zstd section holds them

@@ -457,6 +457,26 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   return w.take();
 }
 
+StatusOr<ResidualSectionSpan> locate_residual_section(std::span<const uint8_t> payload) {
+  fmt::ByteReader r(payload);
+  MC_RETURN_IF_ERROR(r.read_u8().status());
+  MC_ASSIGN_OR_RETURN(const uint64_t patches, r.read_varint());
+  if (patches * 7 > r.remaining()) return corrupt_stream("predicted frame: patches past the end");
+  for (uint64_t k = 0; k < patches; ++k) {
+    MC_RETURN_IF_ERROR(r.read_u8().status());
+    for (int v = 0; v < 6; ++v) MC_RETURN_IF_ERROR(r.read_svarint().status());
+  }
+  MC_ASSIGN_OR_RETURN(const uint64_t labels, r.read_varint());
+  MC_RETURN_IF_ERROR(r.read_bytes(labels).status());
+  ResidualSectionSpan s;
+  s.start = payload.size() - r.remaining();
+  MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
+  s.begin = payload.size() - r.remaining();
+  MC_RETURN_IF_ERROR(r.read_bytes(size).status());
+  s.end = s.begin + size_t(size);
+  return s;
+}
+
 StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
                                                const Mesh& reference, uint64_t max_elements,
                                                uint16_t format_minor) {

@@ -126,6 +126,14 @@ StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
                                                const Mesh& reference, uint64_t max_elements,
                                                uint16_t format_minor = fmt::kFormatMinor);
 
+// Where a payload's residual section lies, for tools and tests that measure or replace it: its
+// size varint starts at `start`, its bytes are [begin, end). Walks the syntax only (no
+// reference needed, nothing decompressed); kCorruptStream when the payload ends early.
+struct ResidualSectionSpan {
+  size_t start = 0, begin = 0, end = 0;
+};
+StatusOr<ResidualSectionSpan> locate_residual_section(std::span<const uint8_t> payload);
+
 // The decoding process: the new frame from the reference and a parsed payload.
 StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
                                              const PredictedFrame& frame, int quantization_bits,

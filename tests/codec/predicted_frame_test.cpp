@@ -214,26 +214,12 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
             StatusCode::kCorruptStream);
 }
 
-// Where the residual section of a payload lies: its size varint starts at `start`, its bytes
-// are [begin, end).
-struct SectionSpan {
-  size_t start = 0, begin = 0, end = 0;
-};
+// Where the residual section of a payload lies (the codec's own locator).
+using SectionSpan = ResidualSectionSpan;
 SectionSpan residual_section(const std::vector<uint8_t>& payload) {
-  fmt::ByteReader r(payload);
-  (void)r.read_u8();
-  const uint64_t patches = *r.read_varint();
-  for (uint64_t k = 0; k < patches; ++k) {
-    (void)r.read_u8();
-    for (int v = 0; v < 6; ++v) (void)r.read_svarint();
-  }
-  (void)r.read_bytes(*r.read_varint());  // labels
-  SectionSpan s;
-  s.start = payload.size() - r.remaining();
-  const uint64_t size = *r.read_varint();
-  s.begin = payload.size() - r.remaining();
-  s.end = s.begin + size_t(size);
-  return s;
+  auto s = locate_residual_section(payload);
+  EXPECT_TRUE(s.ok()) << s.status().to_string();
+  return s.ok() ? *s : SectionSpan{};
 }
 
 // `payload` with its residual section's bytes replaced by `section`.
@@ -390,6 +376,25 @@ TEST(PredictedFrame, FlippedBytesFailOrDecode) {
             << name(coding) << " byte " << i << ": " << decoded.status().to_string();
       }
     }
+  }
+}
+
+// The locator finds the section the serializer wrote (between the labels and the remainder
+// size) and reports every truncation before the section's end as corrupt.
+TEST(PredictedFrame, ResidualSectionLocatorFindsTheSectionAndRejectsTruncation) {
+  const Fixture f = make_fixture();
+  const std::vector<uint8_t> good = *serialize_predicted_frame(f.frame, f.reference.mesh);
+  const SectionSpan at = residual_section(good);
+  ASSERT_LT(at.start, at.begin);
+  ASSERT_LT(at.begin, at.end);
+  fmt::ByteReader after(std::span<const uint8_t>(good).subspan(at.end));
+  auto remainder_size = after.read_varint();  // what follows is the remainder's size
+  ASSERT_TRUE(remainder_size.ok());
+  EXPECT_EQ(*remainder_size, after.remaining());
+  for (size_t n = 0; n < at.end; ++n) {
+    auto s = locate_residual_section(std::span<const uint8_t>(good).first(n));
+    ASSERT_FALSE(s.ok()) << n;
+    EXPECT_EQ(s.status().code(), StatusCode::kCorruptStream) << n;
   }
 }
 
