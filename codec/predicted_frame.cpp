@@ -629,7 +629,8 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
 ResidualPrediction::ResidualPrediction(const Mesh& reference, std::span<const uint32_t> labels,
                                        std::span<const PatchMotion> patches)
     : layout_(reuse_layout(reference, labels)) {
-  residual_slots(layout_, patches, first_, count_, &total_);
+  uint64_t total = 0;
+  residual_slots(layout_, patches, first_, count_, &total);
   EarlierNeighbours nb = earlier_neighbours(reference, labels, layout_, count_);
   offsets_ = std::move(nb.offsets);
   items_ = std::move(nb.items);

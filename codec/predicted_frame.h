@@ -151,13 +151,11 @@ class ResidualPrediction {
   int64_t predict(std::span<const int32_t> residuals, uint32_t i, int c) const;
   uint32_t first(uint32_t i) const { return first_[i]; }  // index of i's first residual
   uint8_t count(uint32_t i) const { return count_[i]; }
-  uint64_t total() const { return total_; }
 
  private:
   ReuseLayout layout_;
   std::vector<uint32_t> offsets_, items_, first_;
   std::vector<uint8_t> count_;
-  uint64_t total_ = 0;
 };
 
 // Parse + reconstruct.
