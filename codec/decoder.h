@@ -1,10 +1,10 @@
 // Decoder: a .mcs stream in, frames out. Treats every stream as untrusted: the container
 // checks structure, CRCs and limits (format/container.h); the decoder checks that every
 // decoded frame matches the counts its index entry promises. Keyframes are Draco meshes;
-// predicted frames (format 1.1; range-coded residuals since 1.2) are rebuilt from the frame
-// before them (codec/predicted_frame.h). Random access decodes from the nearest keyframe at or
-// before the requested frame; the last decoded frame is kept, so sequential access decodes
-// each frame once. Builds without CGAL.
+// predicted frames (format 1.1; range-coded residuals since 1.2, remainders welded by position
+// since 1.3) are rebuilt from the frame before them (codec/predicted_frame.h). Random access
+// decodes from the nearest keyframe at or before the requested frame; the last decoded frame is
+// kept, so sequential access decodes each frame once. Builds without CGAL.
 #pragma once
 
 #include <cstdint>

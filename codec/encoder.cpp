@@ -52,6 +52,7 @@ struct Encoder::Candidate {
   DecodedFrame decoded;
   uint32_t patches = 0, reused_triangles = 0;
   uint64_t remainder_bytes = 0, predicted_bytes = 0;
+  uint32_t weld_radius = 0, weld_exceptions = 0;
   std::string keyframe_reason;
   double encode_seconds = 0, decode_seconds = 0;
 };
@@ -143,6 +144,8 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   pred.patches = uint32_t(plan->patches.size());
   for (uint32_t l : plan->labels) pred.reused_triangles += l != 0;
   pred.remainder_bytes = plan->remainder.size();
+  pred.weld_radius = plan->weld_radius;
+  pred.weld_exceptions = uint32_t(plan->weld_exceptions.size());
   pred.predicted_bytes = pred.payload.size();
   return write(frame, pred, draco_bytes, stats);
 }
@@ -176,6 +179,8 @@ Status Encoder::write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes
     stats->reused_triangles = chosen.reused_triangles;
     stats->reused_area_fraction = leading_area_fraction(last_.mesh, chosen.reused_triangles);
     stats->remainder_bytes = chosen.remainder_bytes;
+    stats->weld_radius = chosen.weld_radius;
+    stats->weld_exceptions = chosen.weld_exceptions;
     stats->predicted_bytes = chosen.predicted_bytes;
     if (key) stats->keyframe_reason = chosen.keyframe_reason;
   }

@@ -186,7 +186,7 @@ class Planner {
   SeamInput seam_input(const DecodedFrame& reused) const;
   // The corners of the reused triangle closest to p (canonical indices), appended to `out`.
   void add_near(const Vec3& p, std::vector<uint32_t>& out) const;
-  StatusOr<std::vector<uint8_t>> encode_remainder(const DecodedFrame& reused);
+  Status encode_remainder(const DecodedFrame& reused);  // plan_.remainder and weld_radius
   std::string seam_failure_;
   size_t t_irregular_edge_vertices_ = 0;  // of the new frame itself
   std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
@@ -824,8 +824,10 @@ void Planner::add_near(const Vec3& p, std::vector<uint32_t>& out) const {
 }
 
 // Remainder triangles and the seam as one mesh: new-frame vertices first use, then reused
-// boundary vertices welded to their canonical index.
-StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reused) {
+// boundary vertices welded to their canonical index, at their decoded positions. The welds go
+// by position (format 1.3) where the decoder's weld rule gives exactly these back, else as a
+// weld attribute (encode_welded_remainder()).
+Status Planner::encode_remainder(const DecodedFrame& reused) {
   Mesh rem;
   std::vector<uint32_t> weld;
   std::unordered_map<uint32_t, uint32_t> index;  // corner key -> remainder vertex
@@ -852,12 +854,20 @@ StatusOr<std::vector<uint8_t>> Planner::encode_remainder(const DecodedFrame& reu
     rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
   stats_.remainder_triangles = remainder;
   stats_.seam_triangles = uint32_t(seam_.fill.size());
-  if (rem.triangles.empty()) return std::vector<uint8_t>();
+  plan_.remainder.clear();
+  plan_.weld_radius = 0;
+  plan_.weld_exceptions.clear();
+  if (rem.triangles.empty()) return Status();
   // At the stream's qp over the remainder's own bounding box: a finer step than the keyframe's
   // where the remainder is small. (Coding it at the stream's step instead saved 0.5% on
   // static/rigid frames 0-7 and cost tvmc-collision 1.909x -> 1.847x: the coarser remainder
   // vertices spend the error budget, and more plans fail the check.)
-  return encode_labelled_mesh(rem, weld, settings_);
+  MC_ASSIGN_OR_RETURN(WeldedRemainder coded,
+                      encode_welded_remainder(rem, weld, reused.mesh, step_, settings_));
+  plan_.remainder = std::move(coded.bytes);
+  plan_.weld_radius = coded.weld_radius;
+  plan_.weld_exceptions = std::move(coded.weld_exceptions);
+  return Status();
 }
 
 // Reused vertices (canonical indices) of the decoded triangles where the decoded frame and the
@@ -1155,7 +1165,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
       repair_seam(conflicts, round);
       continue;
     }
-    MC_ASSIGN_OR_RETURN(plan_.remainder, encode_remainder(reused));
+    MC_RETURN_IF_ERROR(encode_remainder(reused));
     // The promise of --max-error, checked on what the decoder will output.
     MC_ASSIGN_OR_RETURN(auto bytes, serialize_predicted_frame(plan_, ref_.mesh));
     MC_ASSIGN_OR_RETURN(DecodedFrame decoded,

@@ -28,7 +28,10 @@
 //      fans, loses the reuse around the trouble and is planned again (max_seam_repairs times
 //      without spending a round);
 //   5. codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
-//      welded to reused vertices (so the decoded frame has no crack at the seam);
+//      welded to reused vertices (so the decoded frame has no crack at the seam): by position
+//      (format 1.3: the strip vertices at the reused vertices' decoded positions, which the
+//      decoder's weld rule finds again) where a trial decode shows that the rule gives back
+//      exactly these welds, else by a weld attribute (codec/predicted_frame.h);
 //   6. decodes the plan and measures its Hausdorff distance to the new frame: above
 //      `max_error`, the residuals around the far places are rounded again, then the reuse
 //      around them is dropped and the frame planned again (a bounded number of rounds, the

@@ -1,8 +1,10 @@
 #include "codec/predicted_frame.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "codec/keyframe_codec.h"
@@ -17,9 +19,19 @@ using Vec3d = std::array<double, 3>;
 constexpr uint32_t kNone = UINT32_MAX;
 constexpr int kZstdLevel = 19;
 // Payload Flags byte. Bit 0 (since 1.2): the residual deltas are range-coded with contexts
-// (codec/residual_coder.h) instead of zstd-compressed ZigZag varints. Bits 1-7 are reserved.
+// (codec/residual_coder.h) instead of zstd-compressed ZigZag varints. Bit 1 (since 1.3): the
+// remainder is a plain Draco mesh welded by position, after a Weld radius field. Bits 2-7 are
+// reserved.
 constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
-constexpr uint8_t kKnownFlags = kFlagRangeCodedResiduals;
+constexpr uint8_t kFlagPositionWelds = 0x02;
+
+// The flag bits a decoder of format 1.`minor` knows.
+uint8_t known_flags(uint16_t minor) {
+  uint8_t known = 0;
+  if (minor >= kMinorRangeCodedResiduals) known |= kFlagRangeCodedResiduals;
+  if (minor >= kMinorPositionWelds) known |= kFlagPositionWelds;
+  return known;
+}
 
 // Reused-vertex adjacency over the reused triangles, in canonical indices; for each vertex
 // only the neighbours that come earlier in canonical order (the decoded ones).
@@ -171,25 +183,6 @@ StatusOr<std::vector<uint8_t>> read_section(fmt::ByteReader& r, uint64_t max_out
   return raw;
 }
 
-// A flag bit this decoder does not know belongs to a newer minor version when the stream is
-// newer than the decoder (kUnsupportedVersion), and is a reserved bit set otherwise (corrupt);
-// range-coded residuals in a stream older than 1.2 are corrupt (1.1 writers never set bit 0).
-Status check_payload_flags(uint8_t flags, uint16_t format_minor) {
-  if ((flags & ~kKnownFlags) != 0) {
-    const std::string what = "predicted frame: unknown payload flags " + std::to_string(flags);
-    if (format_minor > fmt::kFormatMinor)
-      return unsupported_version(what + " in a format 1." + std::to_string(format_minor) +
-                                 " stream (this decoder reads format 1." +
-                                 std::to_string(fmt::kFormatMinor) + ")");
-    return corrupt_stream(what + " (reserved bits set)");
-  }
-  if ((flags & kFlagRangeCodedResiduals) != 0 && format_minor < kMinorRangeCodedResiduals)
-    return corrupt_stream("predicted frame: range-coded residuals in a format 1." +
-                          std::to_string(format_minor) + " stream (they need format 1." +
-                          std::to_string(kMinorRangeCodedResiduals) + ")");
-  return Status();
-}
-
 // The context of the delta of residual component `c` of canonical vertex `i`: from the deltas
 // of the earlier neighbours its prediction averages (the same neighbours, the same filter).
 ResidualContext delta_context(const ResidualPredictor& p, std::span<const int64_t> deltas,
@@ -258,9 +251,303 @@ Status decode_zstd_residuals(fmt::ByteReader& r, uint64_t total, const ResidualP
   return Status();
 }
 
+// The remainder's Draco mesh: with its weld attribute, or (position welds) positions only.
+StatusOr<LabelledMesh> decode_remainder(const PredictedFrame& frame, uint64_t max_elements) {
+  if (frame.weld_radius == 0) return decode_labelled_mesh(frame.remainder, max_elements);
+  MC_ASSIGN_OR_RETURN(Mesh mesh, decode_keyframe(frame.remainder, max_elements));
+  LabelledMesh out;
+  out.mesh = std::move(mesh);
+  return out;
+}
+
 Vec3d to_d(const Vec3f& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
 
+// Squared distance in the weld rule's order of evaluation.
+double distance2(const Vec3f& p, const Vec3f& q) {
+  const double dx = double(p[0]) - double(q[0]), dy = double(p[1]) - double(q[1]),
+               dz = double(p[2]) - double(q[2]);
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// The weld grid: cubes of side r, each coordinate clamped to the int32 range (clamping keeps
+// every candidate within r of a point in the 27 cells around the point's cell).
+using WeldCell = std::array<int64_t, 3>;
+constexpr double kCellMin = -2147483648.0, kCellMax = 2147483647.0;
+WeldCell weld_cell(const Vec3f& p, double radius) {
+  WeldCell c;
+  for (int a = 0; a < 3; ++a)
+    c[size_t(a)] =
+        int64_t(std::clamp(std::floor(double(p[size_t(a)]) / radius), kCellMin, kCellMax));
+  return c;
+}
+
+// A remainder as the decoder joins it to the reused region, independent of Draco's point
+// order: each corner a welded reused vertex {1, canonical index} or a new vertex {0, position
+// bits}; each triangle turned to start at its least corner (orientation kept), all sorted;
+// then the new vertices, sorted.
+using WeldCorner = std::array<uint32_t, 4>;
+struct WeldedShape {
+  std::vector<std::array<WeldCorner, 3>> triangles;
+  std::vector<WeldCorner> new_vertices;
+  bool operator==(const WeldedShape&) const = default;
+};
+
+WeldedShape welded_shape(const Mesh& mesh, std::span<const uint32_t> weld) {
+  auto corner = [&](uint32_t v) -> WeldCorner {
+    if (weld[v] != 0) return {1, weld[v] - 1, 0, 0};
+    const Vec3f& p = mesh.positions[v];
+    return {0, std::bit_cast<uint32_t>(p[0]), std::bit_cast<uint32_t>(p[1]),
+            std::bit_cast<uint32_t>(p[2])};
+  };
+  WeldedShape shape;
+  shape.triangles.reserve(mesh.triangle_count());
+  for (const Triangle& t : mesh.triangles) {
+    std::array<WeldCorner, 3> c{corner(t[0]), corner(t[1]), corner(t[2])};
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    shape.triangles.push_back(c);
+  }
+  std::sort(shape.triangles.begin(), shape.triangles.end());
+  for (uint32_t v = 0; v < mesh.vertex_count(); ++v)
+    if (weld[v] == 0) shape.new_vertices.push_back(corner(v));
+  std::sort(shape.new_vertices.begin(), shape.new_vertices.end());
+  return shape;
+}
+
 }  // namespace
+
+Status check_payload_flags(uint8_t flags, uint16_t stream_minor, uint16_t decoder_minor) {
+  const uint8_t known = known_flags(decoder_minor);
+  if ((flags & ~known) != 0) {
+    const std::string what = "predicted frame: unknown payload flags " + std::to_string(flags);
+    if (stream_minor > decoder_minor)
+      return unsupported_version(what + " in a format 1." + std::to_string(stream_minor) +
+                                 " stream (this decoder reads format 1." +
+                                 std::to_string(decoder_minor) + ")");
+    return corrupt_stream(what + " (reserved bits set)");
+  }
+  // A known bit in a stream older than the bit (its writers never set it).
+  const uint8_t allowed = known_flags(stream_minor);
+  if ((flags & ~allowed) != 0) {
+    const bool range = (flags & ~allowed & kFlagRangeCodedResiduals) != 0;
+    return corrupt_stream(
+        std::string("predicted frame: ") + (range ? "range-coded residuals" : "position welds") +
+        " in a format 1." + std::to_string(stream_minor) + " stream (they need format 1." +
+        std::to_string(range ? kMinorRangeCodedResiduals : kMinorPositionWelds) + ")");
+  }
+  return Status();
+}
+
+double weld_radius(double step, uint32_t units) {
+  return double(units) * step / double(1 << kWeldRadiusBits);
+}
+
+std::vector<uint32_t> weld_candidates(std::span<const Triangle> reused_triangles,
+                                      size_t reused_vertices) {
+  std::vector<uint64_t> edges;
+  edges.reserve(3 * reused_triangles.size());
+  for (const Triangle& t : reused_triangles)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (a == b || a >= reused_vertices || b >= reused_vertices) continue;
+      edges.push_back((uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<uint8_t> on_boundary(reused_vertices, 0);
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1) {
+      on_boundary[size_t(edges[i] >> 32)] = 1;
+      on_boundary[size_t(edges[i] & 0xffffffffu)] = 1;
+    }
+    i = j;
+  }
+  std::vector<uint32_t> out;
+  for (uint32_t v = 0; v < reused_vertices; ++v)
+    if (on_boundary[v]) out.push_back(v);
+  return out;
+}
+
+namespace {
+
+// The search of the weld rule: `weld` (all 0) gets each point's nearest candidate within
+// `radius`.
+Status nearest_candidates(const Mesh& reused, std::span<const Vec3f> points, double radius,
+                          std::vector<uint32_t>& weld) {
+  const std::vector<uint32_t> candidates = weld_candidates(reused.triangles, reused.vertex_count());
+  if (candidates.empty()) return Status();
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    return corrupt_stream("predicted frame: weld radius is not positive");
+  // Candidates sorted by cell, then index: a cell's candidates are one equal_range.
+  std::vector<std::pair<WeldCell, uint32_t>> grid;
+  grid.reserve(candidates.size());
+  for (uint32_t c : candidates) grid.push_back({weld_cell(reused.positions[c], radius), c});
+  std::sort(grid.begin(), grid.end());
+  auto by_cell = [](const std::pair<WeldCell, uint32_t>& e, const WeldCell& c) {
+    return e.first < c;
+  };
+  const double r2 = radius * radius;
+  const uint64_t budget = kWeldWorkFactor * (uint64_t(points.size()) + candidates.size());
+  uint64_t work = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const WeldCell home = weld_cell(points[i], radius);
+    double best_d2 = r2;
+    uint32_t best = kNone;
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          const WeldCell cell{home[0] + dx, home[1] + dy, home[2] + dz};
+          if (std::any_of(cell.begin(), cell.end(),
+                          [](int64_t c) { return c < int64_t(kCellMin) || c > int64_t(kCellMax); }))
+            continue;
+          auto it = std::lower_bound(grid.begin(), grid.end(), cell, by_cell);
+          for (; it != grid.end() && it->first == cell; ++it) {
+            if (++work > budget)
+              return limit_exceeded("predicted frame: the weld search needs more than " +
+                                    std::to_string(budget) + " comparisons");
+            const double d2 = distance2(points[i], reused.positions[it->second]);
+            if (d2 < best_d2 || (d2 == best_d2 && it->second < best)) {
+              best_d2 = d2;
+              best = it->second;
+            }
+          }
+        }
+    if (best != kNone) weld[i] = best + 1;
+  }
+  return Status();
+}
+
+}  // namespace
+
+StatusOr<std::vector<uint32_t>> weld_by_position(const Mesh& reused, std::span<const Vec3f> points,
+                                                 double radius,
+                                                 std::span<const WeldException> exceptions) {
+  std::vector<uint32_t> weld(points.size(), 0);
+  for (const Vec3f& p : points)
+    for (float c : p)
+      if (!std::isfinite(c))
+        return corrupt_stream("predicted frame: remainder vertex is not finite");
+  MC_RETURN_IF_ERROR(nearest_candidates(reused, points, radius, weld));
+  for (const WeldException& e : exceptions) {
+    if (e.point >= points.size() || e.value > reused.vertex_count())
+      return corrupt_stream("predicted frame: weld exception (" + std::to_string(e.point) + ", " +
+                            std::to_string(e.value) + ") for " + std::to_string(points.size()) +
+                            " points and " + std::to_string(reused.vertex_count()) +
+                            " reused vertices");
+    weld[e.point] = e.value;
+  }
+  return weld;
+}
+
+namespace {
+
+// A point as Draco's order cannot change it: its position, then the positions of the other
+// corners of each of its triangles (in order), sorted.
+using PointSignature = std::pair<Vec3f, std::vector<std::array<Vec3f, 2>>>;
+std::vector<PointSignature> point_signatures(const Mesh& mesh) {
+  std::vector<PointSignature> out(mesh.vertex_count());
+  for (size_t v = 0; v < out.size(); ++v) out[v].first = mesh.positions[v];
+  for (const Triangle& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      out[t[size_t(k)]].second.push_back(
+          {mesh.positions[t[size_t((k + 1) % 3)]], mesh.positions[t[size_t((k + 2) % 3)]]});
+  for (PointSignature& s : out) std::sort(s.second.begin(), s.second.end());
+  return out;
+}
+
+// The bytes of a payload's weld fields: radius, exception count, and (gap, value) pairs.
+size_t weld_field_bytes(uint32_t radius, std::span<const WeldException> exceptions) {
+  size_t n = fmt::varint_size(radius) + fmt::varint_size(exceptions.size());
+  uint64_t next = 0;
+  for (const WeldException& e : exceptions) {
+    n += fmt::varint_size(e.point - next) + fmt::varint_size(e.value);
+    next = uint64_t(e.point) + 1;
+  }
+  return n;
+}
+
+// The smallest radius (units) whose square is at least `d2`, or 0 past kMaxWeldRadius.
+uint32_t radius_units(double d2, double step) {
+  const double units = std::max(1.0, std::ceil(std::sqrt(d2) / weld_radius(step, 1)));
+  if (!(units <= double(kMaxWeldRadius))) return 0;
+  uint32_t u = uint32_t(units);
+  while (u < kMaxWeldRadius && weld_radius(step, u) * weld_radius(step, u) < d2) ++u;
+  return weld_radius(step, u) * weld_radius(step, u) < d2 ? 0 : u;
+}
+
+}  // namespace
+
+StatusOr<WeldedRemainder> encode_welded_remainder(const Mesh& mesh, std::span<const uint32_t> weld,
+                                                  const Mesh& reused, double step,
+                                                  const KeyframeSettings& settings) {
+  WeldedRemainder out;
+  MC_ASSIGN_OR_RETURN(out.bytes, encode_labelled_mesh(mesh, weld, settings));
+  if (out.bytes.empty() || !(step > 0.0)) return out;
+  MC_ASSIGN_OR_RETURN(std::vector<uint8_t> plain, encode_keyframe(mesh, settings));
+  if (plain.size() >= out.bytes.size()) return out;
+  // What the attribute form decodes to, and the plain mesh as decoded: the same quantized
+  // points and triangles in another order (the attribute changes Draco's traversal). Each
+  // plain point's intended value is that of the attribute form's point with its signature;
+  // where that is ambiguous, no exceptions, and the rule must be exact.
+  MC_ASSIGN_OR_RETURN(LabelledMesh want, decode_labelled_mesh(out.bytes));
+  MC_ASSIGN_OR_RETURN(Mesh got, decode_keyframe(plain));
+  const std::vector<PointSignature> want_sig = point_signatures(want.mesh);
+  const std::vector<PointSignature> got_sig = point_signatures(got);
+  std::map<PointSignature, uint32_t> value_of;
+  bool same_points = got.vertex_count() == want.mesh.vertex_count();
+  for (size_t i = 0; i < want.values.size() && same_points; ++i) {
+    auto [it, inserted] = value_of.emplace(want_sig[i], want.values[i]);
+    same_points = inserted || it->second == want.values[i];
+  }
+  std::vector<uint32_t> intended(got.vertex_count(), 0);
+  for (size_t i = 0; i < got.vertex_count() && same_points; ++i) {
+    auto it = value_of.find(got_sig[i]);
+    same_points = it != value_of.end();
+    if (same_points) intended[i] = it->second;
+  }
+  std::vector<double> welded_d2;  // of the welded points from their reused vertices
+  for (size_t i = 0; i < want.values.size(); ++i) {
+    const uint32_t w = want.values[i];
+    if (w == 0) continue;
+    if (w > reused.vertex_count())
+      return internal_error("remainder welded past the reused vertices");
+    welded_d2.push_back(distance2(want.mesh.positions[i], reused.positions[w - 1]));
+  }
+  std::sort(welded_d2.begin(), welded_d2.end());
+  // Radii that cover a share of the welded points (the rest become exceptions); the one whose
+  // weld fields are the smallest wins, the smaller radius on a tie.
+  std::vector<uint32_t> radii;
+  for (double share : {0.5, 0.75, 0.9, 0.97, 1.0}) {
+    const size_t k =
+        welded_d2.empty() ? 0 : size_t(std::ceil(share * double(welded_d2.size()))) - 1;
+    const uint32_t u = radius_units(welded_d2.empty() ? 0.0 : welded_d2[k], step);
+    if (u != 0 && std::find(radii.begin(), radii.end(), u) == radii.end()) radii.push_back(u);
+  }
+  std::sort(radii.begin(), radii.end());
+  size_t best_bytes = out.bytes.size();
+  for (uint32_t u : radii) {
+    auto values = weld_by_position(reused, got.positions, weld_radius(step, u));
+    if (!values.ok()) continue;  // over the work cap
+    std::vector<WeldException> exceptions;
+    if (same_points) {
+      for (uint32_t i = 0; i < values->size(); ++i)
+        if ((*values)[i] != intended[i]) exceptions.push_back({i, intended[i]});
+    } else if (welded_shape(got, *values) != welded_shape(want.mesh, want.values)) {
+      continue;
+    }
+    const size_t bytes = plain.size() + weld_field_bytes(u, exceptions);
+    if (bytes >= best_bytes) continue;
+    // The decoder's result, exceptions applied, is the attribute form's mesh.
+    auto decoded = weld_by_position(reused, got.positions, weld_radius(step, u), exceptions);
+    if (!decoded.ok() || welded_shape(got, *decoded) != welded_shape(want.mesh, want.values))
+      continue;
+    best_bytes = bytes;
+    out.weld_radius = u;
+    out.weld_exceptions = std::move(exceptions);
+  }
+  if (out.weld_radius != 0) out.bytes = std::move(plain);
+  return out;
+}
 
 DecodedFrame keyframe_state(Mesh mesh) {
   DecodedFrame f;
@@ -406,8 +693,9 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
 }
 
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
-  const bool range = !payload.empty() && (payload[0] & kFlagRangeCodedResiduals) != 0;
-  return range ? kMinorRangeCodedResiduals : 1;
+  const uint8_t flags = payload.empty() ? 0 : payload[0];
+  if ((flags & kFlagPositionWelds) != 0) return kMinorPositionWelds;
+  return (flags & kFlagRangeCodedResiduals) != 0 ? kMinorRangeCodedResiduals : 1;
 }
 
 StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& frame,
@@ -417,6 +705,15 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
     return invalid_argument("predicted frame: one label per reference triangle needed");
   for (uint32_t l : frame.labels)
     if (l > frame.patches.size()) return invalid_argument("predicted frame: label out of range");
+  if (frame.weld_radius > kMaxWeldRadius || (frame.weld_radius != 0 && frame.remainder.empty()) ||
+      (frame.weld_radius == 0 && !frame.weld_exceptions.empty()))
+    return invalid_argument("predicted frame: weld radius " + std::to_string(frame.weld_radius) +
+                            " and " + std::to_string(frame.weld_exceptions.size()) +
+                            " exceptions for a remainder of " +
+                            std::to_string(frame.remainder.size()) + " bytes");
+  for (size_t k = 1; k < frame.weld_exceptions.size(); ++k)
+    if (frame.weld_exceptions[k].point <= frame.weld_exceptions[k - 1].point)
+      return invalid_argument("predicted frame: weld exceptions not ascending by point");
   const ReuseLayout layout = reuse_layout(reference, frame.labels);
   std::vector<uint32_t> first;
   std::vector<uint8_t> count;
@@ -430,7 +727,8 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
 
   fmt::ByteWriter w;
   const bool range = coding == ResidualCoding::kRange;
-  w.put_u8(range ? kFlagRangeCodedResiduals : 0);
+  w.put_u8(uint8_t((range ? kFlagRangeCodedResiduals : 0) |
+                   (frame.weld_radius != 0 ? kFlagPositionWelds : 0)));
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
@@ -451,6 +749,16 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
     fmt::ByteWriter res;
     for (int64_t d : deltas) res.put_svarint(d);
     MC_RETURN_IF_ERROR(put_section(w, res.bytes()));
+  }
+  if (frame.weld_radius != 0) {
+    w.put_varint(frame.weld_radius);
+    w.put_varint(frame.weld_exceptions.size());
+    uint64_t next = 0;  // the first point an exception may name
+    for (const WeldException& e : frame.weld_exceptions) {
+      w.put_varint(e.point - next);
+      w.put_varint(e.value);
+      next = uint64_t(e.point) + 1;
+    }
   }
   w.put_varint(frame.remainder.size());
   w.put_bytes(frame.remainder);
@@ -528,10 +836,36 @@ StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
   } else {
     MC_RETURN_IF_ERROR(decode_zstd_residuals(r, total, predictor, frame.residuals));
   }
+  if ((flags & kFlagPositionWelds) != 0) {
+    MC_ASSIGN_OR_RETURN(const uint64_t radius, r.read_varint());
+    if (radius == 0 || radius > kMaxWeldRadius)
+      return corrupt_stream("predicted frame: weld radius " + std::to_string(radius) + " (1.." +
+                            std::to_string(kMaxWeldRadius) + ")");
+    frame.weld_radius = uint32_t(radius);
+    // Exceptions: (gap, value) pairs of at least two bytes each.
+    MC_ASSIGN_OR_RETURN(const uint64_t exceptions, r.read_varint());
+    if (exceptions > r.remaining() / 2)
+      return corrupt_stream("predicted frame: " + std::to_string(exceptions) +
+                            " weld exceptions past the payload");
+    frame.weld_exceptions.resize(size_t(exceptions));
+    uint64_t next = 0;
+    for (WeldException& e : frame.weld_exceptions) {
+      MC_ASSIGN_OR_RETURN(const uint64_t gap, r.read_varint());
+      MC_ASSIGN_OR_RETURN(const uint64_t value, r.read_varint());
+      if (gap >= (uint64_t(1) << 32) - next || value > layout.vertices.size())
+        return corrupt_stream("predicted frame: weld exception (gap " + std::to_string(gap) +
+                              ", value " + std::to_string(value) + ") out of range");
+      e.point = uint32_t(next + gap);
+      e.value = uint32_t(value);
+      next = uint64_t(e.point) + 1;
+    }
+  }
   MC_ASSIGN_OR_RETURN(const uint64_t remainder_size, r.read_varint());
   if (remainder_size != r.remaining())
     return corrupt_stream("predicted frame: remainder of " + std::to_string(remainder_size) +
                           " bytes, " + std::to_string(r.remaining()) + " left");
+  if (frame.weld_radius != 0 && remainder_size == 0)
+    return corrupt_stream("predicted frame: position welds without a remainder");
   MC_ASSIGN_OR_RETURN(auto rem, r.read_bytes(remainder_size));
   frame.remainder.assign(rem.begin(), rem.end());
   return frame;
@@ -594,13 +928,22 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
     mesh.triangles.push_back({layout.slot[t[0]], layout.slot[t[1]], layout.slot[t[2]]});
   }
   if (!frame.remainder.empty()) {
-    auto rem = decode_labelled_mesh(frame.remainder, max_elements);
+    if (frame.weld_radius > kMaxWeldRadius)
+      return corrupt_stream("predicted frame: weld radius out of range");
+    auto rem = decode_remainder(frame, max_elements);
     if (!rem.ok()) return rem.status().with_context("predicted frame remainder");
     const size_t nr = rem->mesh.vertex_count();
     if (reused + nr > max_elements ||
         mesh.triangles.size() + rem->mesh.triangle_count() > max_elements)
       return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
                             " vertices or triangles");
+    if (frame.weld_radius != 0) {
+      // `mesh` is the reused region so far: its positions and triangles, canonical.
+      auto weld = weld_by_position(mesh, rem->mesh.positions, weld_radius(step, frame.weld_radius),
+                                   frame.weld_exceptions);
+      if (!weld.ok()) return weld.status().with_context("predicted frame remainder");
+      rem->values = std::move(*weld);
+    }
     std::vector<uint32_t> index(nr);
     mesh.positions.reserve(reused + nr);
     mesh.triangles.reserve(mesh.triangles.size() + rem->mesh.triangle_count());

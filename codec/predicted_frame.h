@@ -1,14 +1,18 @@
-// Predicted frames (format 1.1 and 1.2, spec/FORMAT.md "Predicted frame payload"): a frame rebuilt
-// from the decoded frame before it. Reference triangles are reused in patches (each patch a
-// set of reference triangles the matcher mapped bijectively onto the new frame, thesis ch.
-// 4-5); each patch moves rigidly and each of its vertices then moves by a quantized residual,
-// along the vertex normal or as a vector; what no patch covers (the remainder, with the seam
-// that joins it to the reused region) is a Draco mesh whose seam vertices are welded to reused
-// vertices. This file is the shared part: the payload's syntax and its decoding process. The
-// residuals are coded as deltas from a prediction, range-coded with contexts since format 1.2
-// (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads (still decoded).
-// The decoder needs nothing else; the encoder (codec/frame_predictor) fills a PredictedFrame
-// and checks it by decoding it with reconstruct_predicted().
+// Predicted frames (formats 1.1 to 1.3, spec/FORMAT.md "Predicted frame payload"): a frame
+// rebuilt from the decoded frame before it. Reference triangles are reused in patches (each
+// patch a set of reference triangles the matcher mapped bijectively onto the new frame, thesis
+// ch. 4-5); each patch moves rigidly and each of its vertices then moves by a quantized
+// residual, along the vertex normal or as a vector; what no patch covers (the remainder, with
+// the seam that joins it to the reused region) is a Draco mesh whose seam vertices are welded
+// to reused vertices: by a weld attribute (one value per point), or since format 1.3 by
+// position (a plain Draco mesh whose points within a coded radius of a reused boundary vertex
+// are that vertex, with a coded list of the points where that rule is overridden, "Weld
+// rule"). This file is the shared part: the payload's syntax and its
+// decoding process. The residuals are coded as deltas from a prediction, range-coded with
+// contexts since format 1.2 (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads
+// (still decoded). The decoder needs nothing else; the encoder (codec/frame_predictor) fills a
+// PredictedFrame, codes its remainder with encode_welded_remainder() and checks the frame by
+// decoding it with reconstruct_predicted().
 //
 // Everything here is deterministic: integer syntax, and the reconstruction's floating point
 // in a fixed order in double precision (the codec is compiled with -ffp-contract=off), so the
@@ -21,6 +25,7 @@
 #include <vector>
 
 #include "base/status.h"
+#include "codec/keyframe_codec.h"
 #include "codec/mesh.h"
 #include "format/container.h"
 
@@ -57,6 +62,13 @@ struct PatchMotion {
 inline constexpr int kRotationBits = 20;
 inline constexpr int kTranslationBits = 6;
 
+// A remainder point whose weld value the weld rule gets wrong (format 1.3): its index in
+// Draco's decoded order and its value (0: new, k: the (k-1)-th reused vertex).
+struct WeldException {
+  uint32_t point = 0, value = 0;
+  bool operator==(const WeldException&) const = default;
+};
+
 struct PredictedFrame {
   // One label per reference triangle: 0 = not reused, k = reused by patch k - 1.
   std::vector<uint32_t> labels;
@@ -64,9 +76,16 @@ struct PredictedFrame {
   // Quantized residuals in units of the step, for the reused vertices in canonical order
   // (ascending reference vertex index), 0, 1 or 3 values each by their owner patch's mode.
   std::vector<int32_t> residuals;
-  // Draco mesh of the remainder and the seam, with one weld value per point (0: a new vertex,
-  // k: the k-th reused vertex in canonical order); empty when there is no remainder.
+  // Draco mesh of the remainder and the seam; empty when there is no remainder. With
+  // weld_radius 0 it has one weld value per point (a GENERIC attribute: 0 a new vertex, k the
+  // k-th reused vertex in canonical order); otherwise it is a plain mesh (positions only)
+  // welded by position (format 1.3, weld_by_position()).
   std::vector<uint8_t> remainder;
+  // 0: welds coded as the attribute. u in 1..kMaxWeldRadius: welds by position within
+  // weld_radius(step, u) (payload Flags bit 1, format 1.3); needs a remainder.
+  uint32_t weld_radius = 0;
+  // With weld_radius > 0: the points whose value overrides the rule's, ascending by point.
+  std::vector<WeldException> weld_exceptions;
 };
 
 // The geometry both sides derive from the reference and the labels.
@@ -107,18 +126,69 @@ enum class ResidualCoding : uint8_t {
 };
 // The first format minor version with range-coded residuals.
 inline constexpr uint16_t kMinorRangeCodedResiduals = 2;
+// The first format minor version with remainders welded by position.
+inline constexpr uint16_t kMinorPositionWelds = 3;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 2 when its residuals are range-coded, else 1. The encoder passes it to the
-// container writer, which stamps the stream with the newest minor its frames need.
+// frame): 3 when its remainder is welded by position, else 2 when its residuals are
+// range-coded, else 1. The encoder passes it to the container writer, which stamps the stream
+// with the newest minor its frames need.
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
+
+// The rule for a payload's Flags byte (spec/FORMAT.md, "Flags") as a decoder of format
+// 1.`decoder_minor` applies it in a stream of minor `stream_minor`: a bit the decoder does not
+// know is kUnsupportedVersion in a newer stream and kCorruptStream otherwise; a known bit in a
+// stream older than the bit is kCorruptStream. parse_predicted_frame() applies it as this
+// decoder (fmt::kFormatMinor); tests play older decoders with it.
+Status check_payload_flags(uint8_t flags, uint16_t stream_minor,
+                           uint16_t decoder_minor = fmt::kFormatMinor);
+
+// Welds by position (format 1.3, spec/FORMAT.md "Weld rule"). The radius is coded as an
+// integer u in units of step / 2^kWeldRadiusBits (step: residual_step()), 1 <= u <=
+// kMaxWeldRadius (256 steps); the search compares at most kWeldWorkFactor x (points +
+// candidates) pairs and fails with kLimitExceeded beyond, however the points are placed.
+inline constexpr int kWeldRadiusBits = 8;
+inline constexpr uint32_t kMaxWeldRadius = 65535;
+inline constexpr uint64_t kWeldWorkFactor = 64;
+double weld_radius(double step, uint32_t units);  // (units x step) / 2^kWeldRadiusBits
+
+// The reused vertices a remainder point may weld to: those on an edge that exactly one
+// triangle of the reused region (canonical corners) has, ascending.
+std::vector<uint32_t> weld_candidates(std::span<const Triangle> reused_triangles,
+                                      size_t reused_vertices);
+
+// The weld rule: for each point, 0 (a new vertex) or k (welded to canonical reused vertex
+// k - 1: the candidate nearest to it within `radius`, the smallest index among equally near
+// ones). `reused` is the reused region as decoded (canonical positions and triangles). Several
+// points may weld to one vertex. kCorruptStream for a point that is not finite,
+// kLimitExceeded over the work cap. The exceptions are applied after the search: kCorruptStream
+// for a point past the points or a value past the reused vertices.
+StatusOr<std::vector<uint32_t>> weld_by_position(const Mesh& reused, std::span<const Vec3f> points,
+                                                 double radius,
+                                                 std::span<const WeldException> exceptions = {});
+
+// The encoder's remainder: `mesh` with its welded vertices at the decoded positions of their
+// reused vertices, `weld` their values as the weld attribute's (0: new). Coded by position
+// (weld_radius > 0, with the exceptions the rule needs at the radius that needs the fewest)
+// when that gives back exactly the attribute form's welded triangles and new vertices and is
+// smaller; otherwise with the weld attribute (weld_radius 0), so that no frame is larger than
+// before 1.3.
+struct WeldedRemainder {
+  std::vector<uint8_t> bytes;                  // PredictedFrame::remainder
+  uint32_t weld_radius = 0;                    // PredictedFrame::weld_radius
+  std::vector<WeldException> weld_exceptions;  // PredictedFrame::weld_exceptions
+};
+StatusOr<WeldedRemainder> encode_welded_remainder(const Mesh& mesh, std::span<const uint32_t> weld,
+                                                  const Mesh& reused, double step,
+                                                  const KeyframeSettings& settings);
 
 // Payload bytes <-> PredictedFrame. The residual stream is predicted from already decoded
 // neighbours, so both need the reference. parse_predicted_frame() treats the bytes as
 // untrusted: every count is checked against the reference and `max_elements` before it
 // allocates; failures are kCorruptStream or kLimitExceeded, and kUnsupportedVersion for a flag
 // of a newer minor version. `format_minor` is the stream's minor version (the container's
-// format_minor()): range-coded residuals in a stream older than 1.2 are corrupt.
+// format_minor()): range-coded residuals in a stream older than 1.2, and position welds in
+// one older than 1.3, are corrupt.
 StatusOr<std::vector<uint8_t>> serialize_predicted_frame(
     const PredictedFrame& frame, const Mesh& reference,
     ResidualCoding coding = ResidualCoding::kRange);

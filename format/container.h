@@ -31,9 +31,9 @@ namespace mc::fmt {
 // may skip, trailing fields it may ignore, or meanings for reserved types that an older
 // decoder stops on (kUnsupportedVersion); a newer major is rejected. kFormatMinor is the
 // newest minor this library reads and writes; the writer stamps a stream with the oldest minor
-// that can hold it (1.0 without predicted frames, 1.1 with them, 1.2 when a payload needs it:
-// the codec's range-coded predicted frames).
-inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 2;
+// that can hold it (1.0 without predicted frames, 1.1 with them, 1.2 or 1.3 when a payload needs
+// it: the codec's range-coded residuals, its remainders welded by position).
+inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 3;
 
 enum class FrameType : uint8_t {
   kKeyframe = 0,   // payload is one Draco-encoded mesh

@@ -15,7 +15,8 @@ target_link_libraries(decoder_fuzz_replay PRIVATE mc_codec mc_format mc_warnings
 add_test(NAME decoder_fuzz_replay
          COMMAND decoder_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/container
                  ${CMAKE_CURRENT_SOURCE_DIR}/corpus/decoder ${PROJECT_SOURCE_DIR}/corpus/golden/v1.0
-                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.1 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.2)
+                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.1 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.2
+                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.3)
 
 # Seed corpus generator (run by hand: make_container_corpus fuzz/corpus/container).
 add_executable(make_container_corpus EXCLUDE_FROM_ALL make_container_corpus.cpp)

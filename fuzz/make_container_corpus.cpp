@@ -136,6 +136,7 @@ int main(int argc, char** argv) {
       {"valid_v1_1_predicted_frames.mcs", stream(7, 24, false, R"({"gop":3})", 3)},
       {"valid_v1_1_predicted_zstd.mcs", stream(5, 300, true, "", 4)},
       {"valid_v1_2_predicted_frames.mcs", with_minor(stream(7, 24, false, "", 3), 2)},
+      {"valid_v1_3_predicted_frames.mcs", with_minor(stream(7, 24, false, "", 3), 3)},
       {"unsupported_predicted_in_v1_0.mcs", with_minor(stream(3, 20, false, "", 3), 0)},
       {"corrupt_predicted_distance_2.mcs", with_entry(stream(3, 20, false, "", 3), 2, 1, 2)},
       {"corrupt_predicted_distance_0.mcs", with_entry(stream(3, 20, false, "", 3), 1, 1, 0)},

@@ -2,7 +2,9 @@
 // meshes whose counts and checksums are recorded in that folder's checksums.txt
 // ("<file> <frame> <vertices> <triangles> <crc32c of positions then triangles, hex>"), and its
 // file header must say format 1.<minor>. v1.0 holds keyframe-only streams, v1.1 predicted
-// frames with zstd residuals, v1.2 predicted frames with range-coded residuals. A file name in
+// frames with zstd residuals, v1.2 predicted frames with range-coded residuals, v1.3 predicted
+// frames whose remainders are welded by position (rigid-0-3 by the weld rule's search alone,
+// tvmc-collision-0-1 with weld exceptions). A file name in
 // two folders is the same frames in two versions (v1.2/static-0-3 is v1.1/static-0-3 with its
 // predicted frames written again with range-coded residuals): both must decode alike.
 //
@@ -35,7 +37,7 @@ struct GoldenVersion {
   const char* folder;
   uint16_t minor;
 };
-constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}};
+constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}, {"v1.3", 3}};
 
 std::string mesh_checksum(const Mesh& mesh) {
   uint32_t crc = fmt::crc32c(mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));

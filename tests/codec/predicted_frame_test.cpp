@@ -1,14 +1,18 @@
-// Predicted-frame payload (formats 1.1 and 1.2): syntax round trip with both residual codings
+// Predicted-frame payload (formats 1.1 to 1.3): syntax round trip with both residual codings
 // (zstd varints, range-coded), the decoding process (reused vertices moved and offset,
-// remainder welded, persistent ids), the Flags byte against the stream's minor version, frozen
-// 1.2 payload bytes, and untrusted input.
+// remainder welded, persistent ids), remainders welded by position (format 1.3: the weld rule,
+// the encoder's fallback to the weld attribute, the work cap), the Flags byte against the
+// stream's minor version, frozen 1.2 payload bytes, and untrusted input.
 #include "codec/predicted_frame.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -29,6 +33,33 @@ struct Fixture {
   PredictedFrame frame;
 };
 
+// The remainder: the triangles no label reuses, their reused corners welded (at their
+// reference positions, or at their decoded positions in `reused` when given).
+Mesh fixture_remainder(const Mesh& ref, std::span<const uint32_t> labels, const Mesh* reused,
+                       std::vector<uint32_t>& weld) {
+  const ReuseLayout layout = reuse_layout(ref, labels);
+  Mesh rem;
+  weld.clear();
+  std::vector<uint32_t> index(ref.vertex_count(), UINT32_MAX);
+  for (size_t t = 0; t < ref.triangle_count(); ++t) {
+    if (labels[t] != 0) continue;
+    Triangle tri;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = ref.triangles[t][size_t(k)];
+      if (index[v] == UINT32_MAX) {
+        index[v] = uint32_t(rem.positions.size());
+        const uint32_t slot = layout.slot[v];
+        rem.positions.push_back(reused && slot != UINT32_MAX ? reused->positions[slot]
+                                                             : ref.positions[v]);
+        weld.push_back(slot == UINT32_MAX ? 0 : slot + 1);
+      }
+      tri[size_t(k)] = index[v];
+    }
+    rem.triangles.push_back(tri);
+  }
+  return rem;
+}
+
 Fixture make_fixture() {
   Fixture f;
   f.reference = keyframe_state(test::uv_sphere(1.0f, 12, 16));
@@ -45,23 +76,8 @@ Fixture make_fixture() {
     const int count = residual_count(f.frame.patches[layout.owner[i]].mode);
     for (int c = 0; c < count; ++c) f.frame.residuals.push_back(int32_t(i % 7) - 3 + c);
   }
-  // Remainder: the other triangles, their reused corners welded.
-  Mesh rem;
   std::vector<uint32_t> weld;
-  std::vector<uint32_t> index(ref.vertex_count(), UINT32_MAX);
-  for (size_t t = n / 2; t < n; ++t) {
-    Triangle tri;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t v = ref.triangles[t][size_t(k)];
-      if (index[v] == UINT32_MAX) {
-        index[v] = uint32_t(rem.positions.size());
-        rem.positions.push_back(ref.positions[v]);
-        weld.push_back(layout.slot[v] == UINT32_MAX ? 0 : layout.slot[v] + 1);
-      }
-      tri[size_t(k)] = index[v];
-    }
-    rem.triangles.push_back(tri);
-  }
+  const Mesh rem = fixture_remainder(ref, f.frame.labels, nullptr, weld);
   f.frame.remainder = *encode_labelled_mesh(rem, weld, {kQp, 7});
   return f;
 }
@@ -170,8 +186,9 @@ TEST(PredictedFrame, ZeroDeltasCostAlmostNothing) {
   EXPECT_TRUE(round_trip(none, f.reference.mesh, ResidualCoding::kRange).empty());
 }
 
-// Flags: bit 0 (range-coded residuals) is valid from format 1.2 on; bits 1-7 are reserved
-// (corrupt) unless the stream is newer than this decoder (unsupported version).
+// Flags: bit 0 (range-coded residuals) is valid from format 1.2 on, bit 1 (position welds)
+// from 1.3 on; bits 2-7 are reserved (corrupt) unless the stream is newer than this decoder
+// (unsupported version).
 TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
   const Fixture f = make_fixture();
   const Mesh& ref = f.reference.mesh;
@@ -192,13 +209,14 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
     for (const std::vector<uint8_t>& good : {range, zstd}) {
       std::vector<uint8_t> bad = good;
       bad[0] = uint8_t(bad[0] | (1u << bit));
-      for (int minor : {1, 2}) {
+      for (int minor : {1, 2}) {  // bit 1 too: position welds need 1.3
         auto r = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(minor));
         EXPECT_EQ(r.status().code(), StatusCode::kCorruptStream)
             << "bit " << bit << ", minor " << minor << ": " << r.status().to_string();
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
+      if (bit == 1) continue;  // known to this decoder (its field then misreads: corrupt)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
           << newer.status().to_string();
@@ -460,6 +478,348 @@ TEST(PredictedFrame, NoReuseIsTheRemainderAlone) {
   auto decoded = reconstruct_predicted(f.reference, none, kQp, 1u << 20);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   EXPECT_EQ(decoded->mesh.triangle_count(), rem.triangle_count());
+}
+
+// ---- Format 1.3: remainders welded by position -------------------------------------------
+
+// The fixture's frame as the encoder codes it: the remainder's welded vertices at the decoded
+// positions of their reused vertices, coded by encode_welded_remainder(); `attribute` is the
+// same frame with the weld attribute.
+struct WeldFixture {
+  DecodedFrame reference;
+  DecodedFrame reused;  // the reused region as decoded
+  Mesh remainder;
+  std::vector<uint32_t> weld;
+  PredictedFrame frame, attribute;
+};
+
+WeldFixture make_weld_fixture() {
+  Fixture f = make_fixture();
+  WeldFixture w;
+  w.reference = f.reference;
+  PredictedFrame reuse_only = f.frame;
+  reuse_only.remainder.clear();
+  w.reused = *reconstruct_predicted(f.reference, reuse_only, kQp, 1u << 20);
+  w.remainder = fixture_remainder(f.reference.mesh, f.frame.labels, &w.reused.mesh, w.weld);
+  const double step = residual_step(f.reference.mesh, kQp);
+  auto coded = encode_welded_remainder(w.remainder, w.weld, w.reused.mesh, step, {kQp, 7});
+  EXPECT_TRUE(coded.ok()) << coded.status().to_string();
+  w.frame = f.frame;
+  w.frame.remainder = coded->bytes;
+  w.frame.weld_radius = coded->weld_radius;
+  w.frame.weld_exceptions = coded->weld_exceptions;
+  w.attribute = f.frame;
+  w.attribute.remainder = *encode_labelled_mesh(w.remainder, w.weld, {kQp, 7});
+  return w;
+}
+
+// A decoded frame's triangles independent of the order of its new vertices: each corner a
+// reused vertex {1, index} or a new one {0, position bits}, each triangle turned to start at
+// its least corner, sorted; then the new vertices, sorted.
+using Corner = std::array<uint32_t, 4>;
+std::pair<std::vector<std::array<Corner, 3>>, std::vector<Corner>> shape(const Mesh& m,
+                                                                         size_t reused) {
+  auto corner = [&](uint32_t v) -> Corner {
+    if (v < reused) return {1, v, 0, 0};
+    Corner c{0, 0, 0, 0};
+    std::memcpy(&c[1], m.positions[v].data(), sizeof(Vec3f));
+    return c;
+  };
+  std::vector<std::array<Corner, 3>> triangles;
+  for (const Triangle& t : m.triangles) {
+    std::array<Corner, 3> c{corner(t[0]), corner(t[1]), corner(t[2])};
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    triangles.push_back(c);
+  }
+  std::sort(triangles.begin(), triangles.end());
+  std::vector<Corner> fresh;
+  for (uint32_t v = uint32_t(reused); v < m.vertex_count(); ++v) fresh.push_back(corner(v));
+  std::sort(fresh.begin(), fresh.end());
+  return {triangles, fresh};
+}
+
+TEST(PositionWelds, RoundTripGivesTheAttributeFormsMesh) {
+  const WeldFixture w = make_weld_fixture();
+  const Mesh& ref = w.reference.mesh;
+  ASSERT_GT(w.frame.weld_radius, 0u);
+  ASSERT_LE(w.frame.weld_radius, kMaxWeldRadius);
+  const std::vector<uint8_t> bytes = *serialize_predicted_frame(w.frame, ref);
+  const std::vector<uint8_t> attribute = *serialize_predicted_frame(w.attribute, ref);
+  EXPECT_EQ(bytes[0], 3);  // range-coded residuals, welds by position
+  EXPECT_EQ(predicted_payload_minor(bytes), 3);
+  EXPECT_EQ(predicted_payload_minor(attribute), 2);
+  EXPECT_LT(bytes.size(), attribute.size());
+  auto parsed = parse_predicted_frame(bytes, ref, 1u << 20, 3);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
+  EXPECT_EQ(parsed->weld_radius, w.frame.weld_radius);
+  EXPECT_EQ(parsed->weld_exceptions, w.frame.weld_exceptions);
+  EXPECT_EQ(parsed->remainder, w.frame.remainder);
+  EXPECT_EQ(parsed->residuals, w.frame.residuals);
+  // The same mesh as the attribute form: reused vertices, the same welded triangles and new
+  // vertices (only the new vertices' order may differ), closed like the reference.
+  auto a = decode_predicted_frame(bytes, w.reference, kQp, 1u << 20, 3);
+  auto b = decode_predicted_frame(attribute, w.reference, kQp, 1u << 20, 2);
+  ASSERT_TRUE(a.ok()) << a.status().to_string();
+  ASSERT_TRUE(b.ok()) << b.status().to_string();
+  const size_t reused = w.reused.mesh.vertex_count();
+  ASSERT_EQ(a->mesh.vertex_count(), b->mesh.vertex_count());
+  EXPECT_EQ(a->mesh.triangle_count(), b->mesh.triangle_count());
+  EXPECT_TRUE(std::equal(a->mesh.positions.begin(),
+                         a->mesh.positions.begin() + std::ptrdiff_t(reused),
+                         b->mesh.positions.begin()));
+  EXPECT_EQ(shape(a->mesh, reused), shape(b->mesh, reused));
+  EXPECT_TRUE(test::every_edge_twice(a->mesh));
+  EXPECT_EQ(a->next_id, b->next_id);
+  // The radius covers the welded points: one step less loses welds the rule then misses.
+  PredictedFrame smaller = w.frame;
+  smaller.weld_radius = 1;
+  auto c = reconstruct_predicted(w.reference, smaller, kQp, 1u << 20);
+  ASSERT_TRUE(c.ok()) << c.status().to_string();
+  EXPECT_GT(c->mesh.vertex_count(), a->mesh.vertex_count());
+}
+
+// The encoder checks the rule on what Draco decodes. Where the rule would weld a new vertex
+// (one placed on a seam vertex) or miss a weld (one to a reused vertex inside the region, not on
+// its boundary), those points become exceptions, and the frame decodes to the attribute form's
+// mesh; where exceptions would cost more than the attribute (every new vertex on a seam vertex),
+// it falls back to the weld attribute.
+TEST(PositionWelds, EncoderCorrectsOrFallsBackWhereTheRuleWouldMisweld) {
+  const WeldFixture w = make_weld_fixture();
+  const Mesh& ref = w.reference.mesh;
+  const double step = residual_step(ref, kQp);
+  const std::vector<uint32_t> candidates =
+      weld_candidates(w.reused.mesh.triangles, w.reused.mesh.vertex_count());
+  ASSERT_FALSE(candidates.empty());
+  // The coded frame; it must decode to the attribute form's mesh.
+  auto coded_form = [&](const Mesh& rem, const std::vector<uint32_t>& weld) {
+    auto coded = encode_welded_remainder(rem, weld, w.reused.mesh, step, {kQp, 7});
+    EXPECT_TRUE(coded.ok()) << coded.status().to_string();
+    PredictedFrame frame = w.frame, attribute = w.frame;
+    frame.remainder = coded->bytes;
+    frame.weld_radius = coded->weld_radius;
+    frame.weld_exceptions = coded->weld_exceptions;
+    attribute.remainder = *encode_labelled_mesh(rem, weld, {kQp, 7});
+    attribute.weld_radius = 0;
+    attribute.weld_exceptions.clear();
+    if (coded->weld_radius == 0) {
+      EXPECT_EQ(coded->bytes, attribute.remainder);
+    }
+    auto a = reconstruct_predicted(w.reference, frame, kQp, 1u << 20);
+    auto b = reconstruct_predicted(w.reference, attribute, kQp, 1u << 20);
+    EXPECT_TRUE(a.ok() && b.ok());
+    if (a.ok() && b.ok()) {
+      const size_t reused = w.reused.mesh.vertex_count();
+      EXPECT_EQ(shape(a->mesh, reused), shape(b->mesh, reused));
+    }
+    return *coded;
+  };
+  EXPECT_GT(coded_form(w.remainder, w.weld).weld_radius, 0u);
+
+  Mesh near_seam = w.remainder;  // a new vertex on a seam vertex
+  const size_t fresh = size_t(std::find(w.weld.begin(), w.weld.end(), 0u) - w.weld.begin());
+  ASSERT_LT(fresh, w.weld.size());
+  near_seam.positions[fresh] = w.reused.mesh.positions[candidates[0]];
+  const WeldedRemainder corrected = coded_form(near_seam, w.weld);
+  EXPECT_GT(corrected.weld_radius, 0u);
+  ASSERT_EQ(corrected.weld_exceptions.size(), 1u);
+  EXPECT_EQ(corrected.weld_exceptions[0].value, 0u);
+
+  uint32_t inside = 0;  // a reused vertex that is not a candidate
+  while (std::binary_search(candidates.begin(), candidates.end(), inside)) ++inside;
+  ASSERT_LT(inside, w.reused.mesh.vertex_count());
+  Mesh to_inside = w.remainder;
+  std::vector<uint32_t> weld = w.weld;
+  const size_t welded = size_t(
+      std::find_if(weld.begin(), weld.end(), [](uint32_t v) { return v != 0; }) - weld.begin());
+  weld[welded] = inside + 1;
+  to_inside.positions[welded] = w.reused.mesh.positions[inside];
+  const WeldedRemainder to_inside_coded = coded_form(to_inside, weld);
+  EXPECT_GT(to_inside_coded.weld_radius, 0u);
+  ASSERT_EQ(to_inside_coded.weld_exceptions.size(), 1u);
+  EXPECT_EQ(to_inside_coded.weld_exceptions[0].value, inside + 1);
+
+  Mesh all_near = w.remainder;  // every new vertex on a seam vertex: the attribute is smaller
+  size_t moved = 0;
+  for (size_t i = 0; i < w.weld.size(); ++i)
+    if (w.weld[i] == 0)
+      all_near.positions[i] = w.reused.mesh.positions[candidates[moved++ % candidates.size()]];
+  ASSERT_GT(moved, 20u);
+  EXPECT_EQ(coded_form(all_near, w.weld).weld_radius, 0u);
+}
+
+// The rule on a square fan: the centre is inside the region (not a candidate); a point welds
+// to the nearest ring vertex within the radius, the smallest index among equally near ones;
+// two points may weld to one vertex; a point that is not finite is corrupt.
+TEST(PositionWelds, RuleWeldsToTheNearestBoundaryVertex) {
+  Mesh fan;
+  fan.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  fan.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
+  EXPECT_EQ(weld_candidates(fan.triangles, fan.vertex_count()),
+            (std::vector<uint32_t>{1, 2, 3, 4}));
+  const std::vector<Vec3f> points = {{0, 0, 0},      {0.95f, 0, 0},   {0, -0.95f, 0},
+                                     {-1, 0.05f, 0}, {-1, -0.05f, 0}, {5, 5, 5}};
+  auto near = weld_by_position(fan, points, 0.1);
+  ASSERT_TRUE(near.ok()) << near.status().to_string();
+  EXPECT_EQ(*near, (std::vector<uint32_t>{0, 2, 5, 4, 4, 0}));
+  auto tie = weld_by_position(fan, points, 1.0);  // the centre: all four at distance 1
+  ASSERT_TRUE(tie.ok());
+  EXPECT_EQ((*tie)[0], 2u);
+  auto just_under = weld_by_position(fan, points, std::nextafter(1.0, 0.0));
+  ASSERT_TRUE(just_under.ok());
+  EXPECT_EQ((*just_under)[0], 0u);
+  std::vector<Vec3f> bad = points;
+  bad[2][1] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(weld_by_position(fan, bad, 0.1).status().code(), StatusCode::kCorruptStream);
+  bad[2][1] = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(weld_by_position(fan, bad, 0.1).status().code(), StatusCode::kCorruptStream);
+  // Points far outside the int32 range of cells are clamped into it, and still weld right.
+  Mesh far = fan;
+  for (Vec3f& p : far.positions) p[0] += 3e30f;
+  const std::vector<Vec3f> far_points = {far.positions[1], {3e30f, 0, 0}};
+  auto clamped = weld_by_position(far, far_points, 1e-20);
+  ASSERT_TRUE(clamped.ok()) << clamped.status().to_string();
+  EXPECT_EQ((*clamped)[0], 2u);
+}
+
+// Every truncation, and the fields of 1.3: a radius of 0 or above the maximum, position welds
+// without a remainder, the flag in a 1.2 stream, the flag cleared; a 1.2 decoder stops on the
+// flag in a 1.3 stream with unsupported_version.
+TEST(PositionWelds, CorruptAndTruncatedPayloadsFail) {
+  const WeldFixture w = make_weld_fixture();
+  const Mesh& ref = w.reference.mesh;
+  const std::vector<uint8_t> bytes = *serialize_predicted_frame(w.frame, ref);
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    std::unique_ptr<uint8_t[]> block(new uint8_t[n]);
+    std::copy(bytes.begin(), bytes.begin() + std::ptrdiff_t(n), block.get());
+    auto decoded = decode_predicted_frame(std::span<const uint8_t>(block.get(), n), w.reference,
+                                          kQp, 1u << 20, 3);
+    EXPECT_FALSE(decoded.ok()) << "prefix " << n;
+  }
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    std::vector<uint8_t> bad = bytes;
+    bad[i] ^= 0x5a;
+    auto decoded = decode_predicted_frame(bad, w.reference, kQp, 1u << 20, 3);
+    if (!decoded.ok()) {
+      const StatusCode code = decoded.status().code();
+      EXPECT_TRUE(code == StatusCode::kCorruptStream || code == StatusCode::kLimitExceeded)
+          << "byte " << i << ": " << decoded.status().to_string();
+    }
+  }
+  // The payload rebuilt around its weld fields (right after the residual section): the radius,
+  // the exceptions as (gap, value) pairs.
+  const SectionSpan at = residual_section(bytes);
+  auto with_fields = [&](uint64_t radius, std::vector<std::pair<uint64_t, uint64_t>> exceptions,
+                         bool remainder) {
+    fmt::ByteWriter out;
+    out.put_bytes(std::span<const uint8_t>(bytes).first(at.end));
+    out.put_varint(radius);
+    out.put_varint(exceptions.size());
+    for (const auto& [gap, value] : exceptions) {
+      out.put_varint(gap);
+      out.put_varint(value);
+    }
+    out.put_varint(remainder ? w.frame.remainder.size() : 0);
+    if (remainder) out.put_bytes(w.frame.remainder);
+    return out.take();
+  };
+  std::vector<std::pair<uint64_t, uint64_t>> coded_exceptions;
+  uint64_t next = 0;
+  for (const WeldException& e : w.frame.weld_exceptions) {
+    coded_exceptions.push_back({e.point - next, e.value});
+    next = e.point + 1;
+  }
+  auto with_radius = [&](uint64_t radius, bool remainder) {
+    return with_fields(radius, coded_exceptions, remainder);
+  };
+  EXPECT_EQ(with_radius(w.frame.weld_radius, true), bytes);
+  // Exceptions: a value past the reused vertices, a point past the remainder's, a point past
+  // 2^32, more of them than the bytes can hold.
+  const uint64_t u = w.frame.weld_radius;
+  const uint64_t reused = w.reused.mesh.vertex_count();
+  EXPECT_TRUE(
+      decode_predicted_frame(with_fields(u, {{0, reused}}, true), w.reference, kQp, 1u << 20, 3)
+          .ok());
+  EXPECT_EQ(parse_predicted_frame(with_fields(u, {{0, reused + 1}}, true), ref, 1u << 20, 3)
+                .status()
+                .code(),
+            StatusCode::kCorruptStream);
+  auto past = decode_predicted_frame(with_fields(u, {{5, 0}, {100000, 0}}, true), w.reference, kQp,
+                                     1u << 20, 3);
+  EXPECT_EQ(past.status().code(), StatusCode::kCorruptStream) << past.status().to_string();
+  EXPECT_EQ(parse_predicted_frame(with_fields(u, {{5, 0}, {(uint64_t(1) << 32) - 6, 0}}, true), ref,
+                                  1u << 20, 3)
+                .status()
+                .code(),
+            StatusCode::kCorruptStream);
+  {
+    fmt::ByteWriter out;
+    out.put_bytes(std::span<const uint8_t>(bytes).first(at.end));
+    out.put_varint(u);
+    out.put_varint(uint64_t(1) << 40);
+    out.put_varint(0);
+    EXPECT_EQ(parse_predicted_frame(out.bytes(), ref, 1u << 20, 3).status().code(),
+              StatusCode::kCorruptStream);
+  }
+  PredictedFrame unordered = w.frame;
+  unordered.weld_exceptions = {{3, 0}, {3, 0}};
+  EXPECT_EQ(serialize_predicted_frame(unordered, ref).status().code(),
+            StatusCode::kInvalidArgument);
+  for (uint64_t radius : {uint64_t(0), uint64_t(kMaxWeldRadius) + 1, uint64_t(1) << 40}) {
+    auto r = parse_predicted_frame(with_radius(radius, true), ref, 1u << 20, 3);
+    EXPECT_EQ(r.status().code(), StatusCode::kCorruptStream) << radius;
+  }
+  EXPECT_TRUE(parse_predicted_frame(with_radius(kMaxWeldRadius, true), ref, 1u << 20, 3).ok());
+  EXPECT_EQ(parse_predicted_frame(with_radius(1, false), ref, 1u << 20, 3).status().code(),
+            StatusCode::kCorruptStream);
+  PredictedFrame empty = w.frame;
+  empty.remainder.clear();
+  EXPECT_EQ(serialize_predicted_frame(empty, ref).status().code(), StatusCode::kInvalidArgument);
+  std::vector<uint8_t> cleared = bytes;
+  cleared[0] = 1;
+  EXPECT_EQ(parse_predicted_frame(cleared, ref, 1u << 20, 3).status().code(),
+            StatusCode::kCorruptStream);
+  for (int minor : {0, 1, 2})
+    EXPECT_EQ(parse_predicted_frame(bytes, ref, 1u << 20, uint16_t(minor)).status().code(),
+              StatusCode::kCorruptStream)
+        << minor;
+  // The Flags rule as a 1.2 decoder applies it: bit 1 is unknown there.
+  EXPECT_EQ(check_payload_flags(bytes[0], 3, 2).code(), StatusCode::kUnsupportedVersion);
+  EXPECT_EQ(check_payload_flags(bytes[0], 2, 2).code(), StatusCode::kCorruptStream);
+  EXPECT_TRUE(check_payload_flags(bytes[0], 3, 3).ok());
+  EXPECT_TRUE(check_payload_flags(bytes[0], 4, 3).ok());
+  EXPECT_EQ(check_payload_flags(0x02, 2, 3).code(), StatusCode::kCorruptStream);
+  EXPECT_EQ(check_payload_flags(0x04, 3, 3).code(), StatusCode::kCorruptStream);
+  EXPECT_EQ(check_payload_flags(0x04, 4, 3).code(), StatusCode::kUnsupportedVersion);
+}
+
+// An attacker collapses the reused region (vector residuals that cancel every position) and
+// the remainder into one step around the origin: every point would be compared with every
+// candidate. The search stops at its work cap with limit_exceeded instead.
+TEST(PositionWelds, WorkCapStopsACollapsedRemainder) {
+  const DecodedFrame reference = keyframe_state(test::uv_sphere(1.0f, 24, 32));
+  const Mesh& ref = reference.mesh;
+  const double step = residual_step(ref, kQp);
+  PredictedFrame frame;
+  frame.labels.assign(ref.triangle_count(), 0);
+  for (size_t t = 0; t < ref.triangle_count(); t += 2) frame.labels[t] = 1;
+  const std::array<double, 9> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  frame.patches.push_back(*quantize_motion(identity, {0, 0, 0}, step, ResidualMode::kVector));
+  const ReuseLayout layout = reuse_layout(ref, frame.labels);
+  for (uint32_t v : layout.vertices)
+    for (int a = 0; a < 3; ++a)
+      frame.residuals.push_back(int32_t(-std::lround(ref.positions[v][size_t(a)] / step)));
+  frame.remainder = *encode_keyframe(test::uv_sphere(1e-5f, 20, 20), {kQp, 7});
+  frame.weld_radius = 1 << kWeldRadiusBits;  // one step
+  const std::vector<uint8_t> bytes = *serialize_predicted_frame(frame, ref);
+  auto decoded = decode_predicted_frame(bytes, reference, kQp, 1u << 20, 3);
+  ASSERT_FALSE(decoded.ok());
+  EXPECT_EQ(decoded.status().code(), StatusCode::kLimitExceeded) << decoded.status().to_string();
+  // The rule alone, on a region whose every vertex is at one point.
+  Mesh collapsed;
+  collapsed.positions.assign(3000, Vec3f{0.5f, 0.5f, 0.5f});
+  for (uint32_t t = 0; t < 1000; ++t) collapsed.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
+  const std::vector<Vec3f> points(3000, Vec3f{0.5f, 0.5f, 0.5f});
+  EXPECT_EQ(weld_by_position(collapsed, points, 1e-3).status().code(), StatusCode::kLimitExceeded);
 }
 
 }  // namespace

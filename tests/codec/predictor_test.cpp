@@ -121,6 +121,21 @@ TEST_F(PredictedStatic, WholeComponentReuseNeedsNoRemainder) {
   EXPECT_TRUE(whole);
 }
 
+// The remainders' seam vertices are welded by position (format 1.3), not by the weld
+// attribute: the encoder's check of the decoder's weld rule passes on these seams.
+TEST_F(PredictedStatic, RemaindersAreWeldedByPosition) {
+  uint32_t welded = 0;
+  for (const FrameStats& s : encoded_->stats)
+    if (s.type == fmt::FrameType::kPredicted && s.remainder_bytes > 0) {
+      ++welded;
+      EXPECT_GT(s.weld_radius, 0u) << "frame " << s.index;
+      EXPECT_LE(s.weld_radius, kMaxWeldRadius) << "frame " << s.index;
+    }
+  EXPECT_GE(welded, 1u);
+  const std::vector<uint8_t>& bytes = encoded_->bytes;
+  EXPECT_EQ(bytes[6] | bytes[7] << 8, 3);  // the stream is format 1.3
+}
+
 TEST_F(PredictedStatic, DecoderReproducesTheEncodersReconstruction) {
   auto decoder = Decoder::open(std::make_unique<fmt::MemorySource>(encoded_->bytes));
   ASSERT_TRUE(decoder.ok()) << decoder.status().to_string();

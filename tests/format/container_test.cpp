@@ -660,14 +660,14 @@ TEST(ContainerHostile, NewerMajorIsRejectedNewerMinorIsRead) {
   zero.major = 0;
   EXPECT_EQ(open_bytes(build_raw(zero)).status().code(), StatusCode::kUnsupportedVersion);
 
-  RawSpec minor;  // 1.3 with a new skippable chunk and new trailing fields
-  minor.minor = 3;
+  RawSpec minor;  // a newer minor with a new skippable chunk and new trailing fields
+  minor.minor = uint16_t(kFormatMinor + 1);
   minor.between = 0x9A;
   minor.header_extra = {7, 7, 7};
   minor.index_extra = {1, 2};
   auto r = open_bytes(build_raw(minor));
   ASSERT_TRUE(r.ok()) << r.status().to_string();
-  EXPECT_EQ(r->format_minor(), 3);
+  EXPECT_EQ(r->format_minor(), kFormatMinor + 1);
   EXPECT_EQ(*r->read_frame(1), (std::vector<uint8_t>{4, 5}));
 
   RawSpec trailing;  // the same trailing fields in a 1.0 stream are corrupt
@@ -790,7 +790,7 @@ TEST(ContainerV1_1, MinorIsOneOnlyWithPredictedFrames) {
 
 // The writer stamps the newest minor any frame needs: the frame type's (1 for predicted
 // frames) or what add_frame() was told the payload needs (the codec's range-coded predicted
-// frames need 1.2).
+// frames need 1.2, those welded by position 1.3).
 TEST(ContainerV1_2, MinorIsTheNewestAFrameNeeds) {
   struct Case {
     std::vector<std::pair<bool, uint16_t>> frames;  // keyframe?, payload minor
@@ -801,7 +801,9 @@ TEST(ContainerV1_2, MinorIsTheNewestAFrameNeeds) {
                                    {{{true, 0}, {false, 0}}, 1},
                                    {{{true, 0}, {false, 1}}, 1},
                                    {{{true, 0}, {true, 0}}, 0},
-                                   {{{true, 2}}, 2}};
+                                   {{{true, 2}}, 2},
+                                   {{{true, 0}, {false, 2}, {false, 3}, {false, 2}}, 3},
+                                   {{{true, 0}, {false, 3}, {true, 0}, {false, 1}}, 3}};
   for (const Case& c : cases) {
     MemorySink sink;
     ContainerWriter w(&sink);
