@@ -120,7 +120,10 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   // A predictor that fails on this frame (messy input it cannot handle) costs the frame its
   // prediction, not the stream: the frame becomes a keyframe and the reason is reported.
   StatusOr<std::optional<PredictedFrame>> planned =
-      options_.predictor->predict(last_, frame, options_.keyframe);
+      options_.predictor->predict(last_, frame, options_.keyframe, key.payload.size());
+  // A keyframe written after the predictor tried counts the trying in its encode time.
+  const double keyframe_seconds = key.encode_seconds;
+  key.encode_seconds += seconds_since(start);
   if (!planned.ok()) {
     key.keyframe_reason = "predictor error: " + planned.status().to_string();
     return write(frame, key, draco_bytes, stats);
@@ -128,7 +131,7 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   std::optional<PredictedFrame>& plan = *planned;
   if (!plan) return write(frame, key, draco_bytes, stats);
   MC_ASSIGN_OR_RETURN(pred.payload, serialize_predicted_frame(*plan, last_.mesh));
-  pred.encode_seconds = seconds_since(start) + key.encode_seconds;
+  pred.encode_seconds = seconds_since(start) + keyframe_seconds;
   key.predicted_bytes = pred.payload.size();
   key.remainder_bytes = plan->remainder.size();
   if (pred.payload.size() >= key.payload.size()) {

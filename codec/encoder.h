@@ -29,10 +29,13 @@ class FramePredictor {
  public:
   virtual ~FramePredictor() = default;
   // A predicted frame coding `frame` from `reference` (the decoder's reconstruction of the
-  // frame before), or nullopt when nothing can be reused.
+  // frame before), or nullopt when nothing can be reused. `useful_below`: a payload of that
+  // many bytes or more will not be used (the frame's keyframe is that size), so a predictor
+  // may give up once it knows its plan cannot be smaller; 0 for no limit.
   virtual StatusOr<std::optional<PredictedFrame>> predict(const DecodedFrame& reference,
                                                           const Mesh& frame,
-                                                          const KeyframeSettings& settings) = 0;
+                                                          const KeyframeSettings& settings,
+                                                          uint64_t useful_below) = 0;
   // The settings to record in the stream header (compact JSON object members, may be "").
   virtual std::string settings_json() const { return ""; }
 };

@@ -154,8 +154,9 @@ PatchInfo make_patch_info(const match::MatchedPatch& p) {
 class Planner {
  public:
   Planner(const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings,
-          const PredictorOptions& options, PredictorStats& stats)
-      : ref_(reference), frame_(frame), settings_(settings), options_(options), stats_(stats) {}
+          const PredictorOptions& options, uint64_t useful_below, PredictorStats& stats)
+      : ref_(reference), frame_(frame), settings_(settings), options_(options),
+        useful_below_(useful_below), stats_(stats) {}
 
   StatusOr<std::optional<PredictedFrame>> run();
 
@@ -204,6 +205,7 @@ class Planner {
   const Mesh& frame_;
   const KeyframeSettings& settings_;
   const PredictorOptions& options_;
+  const uint64_t useful_below_;  // payloads this large are not used (0: no limit)
   PredictorStats& stats_;
 
   Surface R_, T_;
@@ -252,6 +254,9 @@ double far_fraction(int round, bool broad) { return !broad && round < 3 ? 0.95 :
 // time).
 constexpr double kBroadRetryFactor = 1.5;
 constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error";
+// (Not the whole payload: over its rounds, tvmc-collision frame 42's went above 1.1x the keyframe
+// and came back to 0.82x, as residuals and motions of dropped reuse went with it.)
+constexpr const char* kNotSmaller = "the remainder alone grew as large as the keyframe";
 constexpr double kSampledMargin = 0.99;
 
 Status Planner::prepare() {
@@ -1108,7 +1113,9 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
 StatusOr<std::optional<PredictedFrame>> Planner::plan() {
   const PredictorStats before = stats_;
   MC_ASSIGN_OR_RETURN(auto gentle, plan_once(false));
-  if (gentle || !(lowest_over_bound_ <= kBroadRetryFactor * options_.max_error)) return gentle;
+  if (gentle || stats_.failure == kNotSmaller ||
+      !(lowest_over_bound_ <= kBroadRetryFactor * options_.max_error))
+    return gentle;
   const double gentle_seconds = stats_.plan_seconds;
   const uint32_t gentle_rounds = stats_.rounds;
   stats_ = before;
@@ -1168,6 +1175,13 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     MC_RETURN_IF_ERROR(encode_remainder(reused));
     // The promise of --max-error, checked on what the decoder will output.
     MC_ASSIGN_OR_RETURN(auto bytes, serialize_predicted_frame(plan_, ref_.mesh));
+    // Rounds only give reuse up, so the remainder only grows: once it alone is as large as
+    // the keyframe, no later round makes a payload the encoder would use.
+    if (useful_below_ > 0 && plan_.remainder.size() >= useful_below_) {
+      stats_.failure = kNotSmaller;
+      stats_.plan_seconds = seconds_since(start);
+      return std::optional<PredictedFrame>();
+    }
     MC_ASSIGN_OR_RETURN(DecodedFrame decoded,
                         decode_predicted_frame(bytes, ref_, settings_.quantization_bits,
                                                uint64_t(1) << 28));
@@ -1245,7 +1259,8 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
 }  // namespace
 
 StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(
-    const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings) {
+    const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings,
+    uint64_t useful_below) {
   stats_ = PredictorStats();
   if (reference.mesh.empty() || frame.empty()) {
     stats_.failure = "empty frame";
@@ -1254,7 +1269,7 @@ StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(
   // CGAL and the standard library report some failures (precondition violations on
   // degenerate input, allocation) by exceptions; they stop at this boundary.
   try {
-    Planner planner(reference, frame, settings, options_, stats_);
+    Planner planner(reference, frame, settings, options_, useful_below, stats_);
     return planner.run();
   } catch (const std::exception& e) {
     return internal_error(std::string("predictor: ") + e.what());

@@ -37,7 +37,8 @@
 //      around them is dropped and the frame planned again (a bounded number of rounds, the
 //      first ones dropping only around places above 0.95x the bound; a plan that failed
 //      within 1.5x the bound is planned once more dropping above 0.7x from the start; then no
-//      prediction).
+//      prediction). A plan whose remainder alone grows as large as the keyframe (the encoder
+//      passes its size) stops there: the encoder would not use it.
 //
 // A remainder vertex too far from every reused boundary vertex (an island of the remainder
 // inside the reused region) gets a hole cut above it and the plan is redone, a bounded number
@@ -103,7 +104,8 @@ class MatcherPredictor : public FramePredictor {
   explicit MatcherPredictor(PredictorOptions options = {}) : options_(std::move(options)) {}
   StatusOr<std::optional<PredictedFrame>> predict(const DecodedFrame& reference,
                                                   const Mesh& frame,
-                                                  const KeyframeSettings& settings) override;
+                                                  const KeyframeSettings& settings,
+                                                  uint64_t useful_below) override;
   std::string settings_json() const override;
   const PredictorStats& last_stats() const { return stats_; }
 

@@ -184,7 +184,9 @@ Status run(const Options& o) {
                       {"warnings", read_report.warnings}};
     if (key) frame["keyframe_reason"] = stats.keyframe_reason;
     frame["predicted_bytes"] = stats.predicted_bytes;
-    if (!key || stats.predicted_bytes > 0) {
+    // The predictor ran for every predicted frame and for keyframes it could not (or did not
+    // usefully) plan; a "gop" or "first" keyframe's predictor stats are the previous frame's.
+    if (!key || stats.predicted_bytes > 0 || stats.keyframe_reason == "no reuse") {
       const PredictorStats& ps = predictor.last_stats();
       frame["predictor"] = {{"source", ps.source},
                             {"matched_patches", ps.matched_patches},
@@ -200,8 +202,7 @@ Status run(const Options& o) {
                             {"planned_hausdorff_rel", ps.hausdorff_rel},
                             {"match_ms", ps.match_seconds * 1e3},
                             {"plan_ms", ps.plan_seconds * 1e3}};
-    } else if (eo.predictor && !predictor.last_stats().failure.empty()) {
-      frame["predictor_failure"] = predictor.last_stats().failure;
+      if (!ps.failure.empty()) frame["predictor_failure"] = ps.failure;
     }
     if (o.errors) {
       MC_ASSIGN_OR_RETURN(nlohmann::json err, error_json(mesh, encoder.last_decoded()));

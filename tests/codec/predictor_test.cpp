@@ -256,7 +256,7 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     ASSERT_TRUE(key_mesh.ok());
     const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
     MatcherPredictor predictor;
-    auto plan = predictor.predict(reference, *frame, settings);
+    auto plan = predictor.predict(reference, *frame, settings, 0);
     ASSERT_TRUE(plan.ok()) << plan.status().to_string();
     ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
     auto bytes = serialize_predicted_frame(**plan, reference.mesh);
@@ -296,7 +296,7 @@ TEST(Predictor, ResidualSlackCostsFewerBitsWithinTheBound) {
     PredictorOptions po;
     po.residual_slack = slack;
     MatcherPredictor predictor(po);
-    auto plan = predictor.predict(reference, frames[4], settings);
+    auto plan = predictor.predict(reference, frames[4], settings, 0);
     EXPECT_TRUE(plan.ok() && plan->has_value()) << "slack " << slack;
     if (!plan.ok() || !plan->has_value()) return {};
     const PredictedFrame& f = **plan;
@@ -321,6 +321,34 @@ TEST(Predictor, ResidualSlackCostsFewerBitsWithinTheBound) {
   EXPECT_LT(slack.bytes * 10, rounded.bytes * 9);  // at least 10% smaller
 }
 
+// The encoder passes its keyframe's size: once the plan's remainder alone is that large (it only
+// grows over the rounds) the predictor gives up, as the encoder would not use the frame, instead
+// of planning further rounds, and says why.
+TEST(Predictor, GivesUpOnceTheRemainderIsAsLargeAsTheKeyframe) {
+  const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kStatic, 5);
+  const KeyframeSettings settings;
+  for (size_t k = 0; k + 1 < frames.size(); ++k) {
+    auto key = encode_keyframe(frames[k], settings);
+    ASSERT_TRUE(key.ok());
+    auto key_mesh = decode_keyframe(*key);
+    ASSERT_TRUE(key_mesh.ok());
+    const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+    MatcherPredictor unlimited;
+    auto plan = unlimited.predict(reference, frames[k + 1], settings, 0);
+    ASSERT_TRUE(plan.ok() && plan->has_value()) << "frame " << k + 1;
+    const size_t remainder = (*plan)->remainder.size();
+    if (remainder == 0) continue;  // nothing to test on a frame reused whole
+
+    MatcherPredictor limited;
+    auto none = limited.predict(reference, frames[k + 1], settings, remainder);
+    ASSERT_TRUE(none.ok());
+    EXPECT_FALSE(none->has_value());
+    EXPECT_NE(limited.last_stats().failure.find("keyframe"), std::string::npos)
+        << limited.last_stats().failure;
+    return;
+  }
+  FAIL() << "no frame pair of the static corpus left a remainder";
+}
+
 }  // namespace
 }  // namespace mc
-
