@@ -341,26 +341,39 @@ double weld_radius(double step, uint32_t units) {
   return double(units) * step / double(1 << kWeldRadiusBits);
 }
 
+// Each edge {a, b} is counted at its smaller end a, from a's triangles (a counting-sort
+// adjacency: linear in the triangles, where sorting every edge key took a fifth of a predicted
+// frame's decoding).
 std::vector<uint32_t> weld_candidates(std::span<const Triangle> reused_triangles,
                                       size_t reused_vertices) {
-  std::vector<uint64_t> edges;
-  edges.reserve(3 * reused_triangles.size());
+  auto edge_ok = [&](uint32_t a, uint32_t b) {
+    return a != b && a < reused_vertices && b < reused_vertices;
+  };
+  // The edges of each triangle at their smaller end: offsets, then the larger ends.
+  std::vector<uint32_t> first(reused_vertices + 1, 0);
   for (const Triangle& t : reused_triangles)
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-      if (a == b || a >= reused_vertices || b >= reused_vertices) continue;
-      edges.push_back((uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+      if (edge_ok(a, b)) ++first[std::min(a, b) + 1];
     }
-  std::sort(edges.begin(), edges.end());
+  for (size_t v = 0; v < reused_vertices; ++v) first[v + 1] += first[v];
+  std::vector<uint32_t> other(first[reused_vertices]);
+  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (const Triangle& t : reused_triangles)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (edge_ok(a, b)) other[fill[std::min(a, b)]++] = std::max(a, b);
+    }
   std::vector<uint8_t> on_boundary(reused_vertices, 0);
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    if (j - i == 1) {
-      on_boundary[size_t(edges[i] >> 32)] = 1;
-      on_boundary[size_t(edges[i] & 0xffffffffu)] = 1;
+  for (uint32_t a = 0; a < reused_vertices; ++a) {
+    const auto begin = other.begin() + first[a], end = other.begin() + first[a + 1];
+    std::sort(begin, end);  // a vertex's few edges
+    for (auto i = begin; i != end;) {
+      auto j = i;
+      while (j != end && *j == *i) ++j;
+      if (j - i == 1) on_boundary[a] = on_boundary[*i] = 1;
+      i = j;
     }
-    i = j;
   }
   std::vector<uint32_t> out;
   for (uint32_t v = 0; v < reused_vertices; ++v)
