@@ -396,9 +396,29 @@ Status nearest_candidates(const Mesh& reused, std::span<const Vec3f> points, dou
   grid.reserve(candidates.size());
   for (uint32_t c : candidates) grid.push_back({weld_cell(reused.positions[c], radius), c});
   std::sort(grid.begin(), grid.end());
-  auto by_cell = [](const std::pair<WeldCell, uint32_t>& e, const WeldCell& c) {
-    return e.first < c;
+  // Each occupied cell's range of `grid`, found by open addressing (27 lookups a point; a
+  // binary search per lookup took half of the weld rule's time).
+  struct Slot {
+    WeldCell cell;
+    uint32_t begin = 0, end = 0;  // end == 0: empty
   };
+  size_t table_size = 16;
+  while (table_size < 2 * grid.size()) table_size *= 2;
+  std::vector<Slot> table(table_size);
+  auto slot_of = [&](const WeldCell& c) {
+    uint64_t h = uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL ^ uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL ^
+                 uint64_t(c[2]) * 0x165667b19e3779f9ULL;
+    h ^= h >> 29;
+    size_t k = size_t(h) & (table_size - 1);
+    while (table[k].end != 0 && table[k].cell != c) k = (k + 1) & (table_size - 1);
+    return k;
+  };
+  for (uint32_t b = 0; b < grid.size();) {
+    uint32_t e = b;
+    while (e < grid.size() && grid[e].first == grid[b].first) ++e;
+    table[slot_of(grid[b].first)] = Slot{grid[b].first, b, e};
+    b = e;
+  }
   const double r2 = radius * radius;
   const uint64_t budget = kWeldWorkFactor * (uint64_t(points.size()) + candidates.size());
   uint64_t work = 0;
@@ -413,8 +433,8 @@ Status nearest_candidates(const Mesh& reused, std::span<const Vec3f> points, dou
           if (std::any_of(cell.begin(), cell.end(),
                           [](int64_t c) { return c < int64_t(kCellMin) || c > int64_t(kCellMax); }))
             continue;
-          auto it = std::lower_bound(grid.begin(), grid.end(), cell, by_cell);
-          for (; it != grid.end() && it->first == cell; ++it) {
+          const Slot& slot = table[slot_of(cell)];
+          for (auto it = grid.begin() + slot.begin; it != grid.begin() + slot.end; ++it) {
             if (++work > budget)
               return limit_exceeded("predicted frame: the weld search needs more than " +
                                     std::to_string(budget) + " comparisons");
