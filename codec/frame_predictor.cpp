@@ -254,8 +254,8 @@ double far_fraction(int round, bool broad) { return !broad && round < 3 ? 0.95 :
 // time).
 constexpr double kBroadRetryFactor = 1.5;
 constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error";
-// (Not the whole payload: over its rounds, tvmc-collision frame 42's went above 1.1x the keyframe
-// and came back to 0.82x, as residuals and motions of dropped reuse went with it.)
+// (Not the whole payload, which also shrinks as the residuals of dropped reuse go. Either rule
+// costs tvmc-collision frame 42, whose plan ends at 0.82x the keyframe after 26 rounds.)
 constexpr const char* kNotSmaller = "the remainder alone grew as large as the keyframe";
 constexpr double kSampledMargin = 0.99;
 
@@ -1175,8 +1175,9 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     MC_RETURN_IF_ERROR(encode_remainder(reused));
     // The promise of --max-error, checked on what the decoder will output.
     MC_ASSIGN_OR_RETURN(auto bytes, serialize_predicted_frame(plan_, ref_.mesh));
-    // Rounds only give reuse up, so the remainder only grows: once it alone is as large as
-    // the keyframe, no later round makes a payload the encoder would use.
+    // Rounds only give reuse up, so the remainder grows with them: once it alone is as large
+    // as the keyframe, a later round rarely makes a payload the encoder would use (not never:
+    // a better fit may cover more; spec/MATCHING.md "Giving up early").
     if (useful_below_ > 0 && plan_.remainder.size() >= useful_below_) {
       stats_.failure = kNotSmaller;
       stats_.plan_seconds = seconds_since(start);
