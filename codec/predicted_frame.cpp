@@ -557,6 +557,7 @@ StatusOr<WeldedRemainder> encode_welded_remainder(const Mesh& mesh, std::span<co
     if (u != 0 && std::find(radii.begin(), radii.end(), u) == radii.end()) radii.push_back(u);
   }
   std::sort(radii.begin(), radii.end());
+  const auto wanted_shape = welded_shape(want.mesh, want.values);
   size_t best_bytes = out.bytes.size();
   for (uint32_t u : radii) {
     auto values = weld_by_position(reused, got.positions, weld_radius(step, u));
@@ -565,15 +566,15 @@ StatusOr<WeldedRemainder> encode_welded_remainder(const Mesh& mesh, std::span<co
     if (same_points) {
       for (uint32_t i = 0; i < values->size(); ++i)
         if ((*values)[i] != intended[i]) exceptions.push_back({i, intended[i]});
-    } else if (welded_shape(got, *values) != welded_shape(want.mesh, want.values)) {
+    } else if (welded_shape(got, *values) != wanted_shape) {
       continue;
     }
     const size_t bytes = plain.size() + weld_field_bytes(u, exceptions);
     if (bytes >= best_bytes) continue;
-    // The decoder's result, exceptions applied, is the attribute form's mesh.
-    auto decoded = weld_by_position(reused, got.positions, weld_radius(step, u), exceptions);
-    if (!decoded.ok() || welded_shape(got, *decoded) != welded_shape(want.mesh, want.values))
-      continue;
+    // The decoder's result (the search's, then the exceptions) is the attribute form's mesh.
+    std::vector<uint32_t> decoded = std::move(*values);
+    for (const WeldException& e : exceptions) decoded[e.point] = e.value;
+    if (welded_shape(got, decoded) != wanted_shape) continue;
     best_bytes = bytes;
     out.weld_radius = u;
     out.weld_exceptions = std::move(exceptions);
