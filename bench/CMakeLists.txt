@@ -54,3 +54,8 @@ if(MC_BUILD_MATCHER)
   target_compile_definitions(bench_match PRIVATE MC_SHARED_DIR="${MC_SHARED_DIR}")
 endif()
 # match: end
+
+# decode: begin (bench_decode: an existing stream's decode time against per-frame Draco)
+add_executable(bench_decode bench_decode.cpp)
+target_link_libraries(bench_decode PRIVATE mc_codec mc_format mc_warnings)
+# decode: end

@@ -33,54 +33,98 @@ uint8_t known_flags(uint16_t minor) {
   return known;
 }
 
-// Reused-vertex adjacency over the reused triangles, in canonical indices; for each vertex
-// only the neighbours that come earlier in canonical order (the decoded ones).
-struct EarlierNeighbours {
-  std::vector<uint32_t> offsets, items;
+// The reused triangles in reference order, with canonical corners: the reused region as the
+// decoder rebuilds it.
+std::vector<Triangle> reused_triangles(const Mesh& reference, std::span<const uint32_t> labels,
+                                       const ReuseLayout& layout) {
+  std::vector<Triangle> out;
+  out.reserve(size_t(std::count_if(labels.begin(), labels.end(), [](uint32_t l) { return l; })));
+  for (size_t f = 0; f < labels.size(); ++f) {
+    if (labels[f] == 0) continue;
+    const Triangle& t = reference.triangles[f];
+    out.push_back({layout.slot[t[0]], layout.slot[t[1]], layout.slot[t[2]]});
+  }
+  return out;
+}
+
+// The reused region's distinct edges between different vertices, each at its later canonical
+// end: the earlier ends of vertex i are earlier[offsets[i]] .. earlier[offsets[i + 1] - 1]
+// (in no particular order), and single[k] is 1 when exactly one reused triangle has edge k
+// (the region's boundary). The residual prediction and the weld rule both read it, so a
+// predicted frame builds it once.
+struct ReusedEdges {
+  std::vector<uint32_t> offsets, earlier;
+  std::vector<uint8_t> single;
 };
 
-// Only pairs that the prediction uses are kept: same owner patch, with residuals.
-EarlierNeighbours earlier_neighbours(const Mesh& reference, std::span<const uint32_t> labels,
-                                     const ReuseLayout& layout,
-                                     std::span<const uint8_t> residual_count) {
-  // Bucketed by the later vertex (a counting sort): linear in the edges, where sorting all
-  // (later, earlier) pairs dominated decoding.
-  const size_t n = layout.vertices.size();
+// A counting sort by the later end, then duplicates counted by a marker: linear in the
+// triangles (sorting every edge key took a fifth of a predicted frame's decoding).
+ReusedEdges reused_edges(std::span<const Triangle> triangles, size_t vertices) {
   auto for_each_edge = [&](auto&& f) {
-    for (size_t t = 0; t < labels.size(); ++t) {
-      if (labels[t] == 0) continue;
-      const Triangle& tri = reference.triangles[t];
+    for (const Triangle& t : triangles)
       for (int k = 0; k < 3; ++k) {
-        const uint32_t a = layout.slot[tri[size_t(k)]], b = layout.slot[tri[size_t((k + 1) % 3)]];
-        if (a != b && residual_count[a] != 0 && layout.owner[a] == layout.owner[b])
-          f(std::max(a, b), std::min(a, b));  // (later, earlier)
+        const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+        if (a != b && a < vertices && b < vertices) f(std::max(a, b), std::min(a, b));
       }
-    }
   };
-  std::vector<uint32_t> start(n + 1, 0);
+  std::vector<uint32_t> start(vertices + 1, 0);
   for_each_edge([&](uint32_t later, uint32_t) { ++start[later + 1]; });
-  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  std::vector<uint32_t> items(start[n]);
-  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-  for_each_edge([&](uint32_t later, uint32_t earlier) { items[fill[later]++] = earlier; });
-  // Duplicates (an edge of two triangles) go by a marker; the order within a list does not
-  // matter to the prediction (a mean).
-  EarlierNeighbours out;
-  out.offsets.assign(n + 1, 0);
-  std::vector<uint32_t> mark(n, kNone);
+  for (size_t i = 0; i < vertices; ++i) start[i + 1] += start[i];
+  std::vector<uint32_t> items(start[vertices]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for_each_edge([&](uint32_t later, uint32_t earlier) { items[fill[later]++] = earlier; });
+  }
+  ReusedEdges out;
+  out.offsets.assign(vertices + 1, 0);
+  out.single.resize(items.size());
+  std::vector<uint32_t> mark(vertices, kNone), at(vertices, 0);
   uint32_t kept = 0;
-  for (uint32_t i = 0; i < n; ++i) {
+  for (uint32_t i = 0; i < vertices; ++i) {
     for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
       const uint32_t j = items[k];
-      if (mark[j] == i) continue;
+      if (mark[j] == i) {
+        out.single[at[j]] = 0;
+        continue;
+      }
       mark[j] = i;
+      at[j] = kept;
+      out.single[kept] = 1;
       items[kept++] = j;
     }
     out.offsets[i + 1] = kept;
   }
   items.resize(kept);
-  out.items = std::move(items);
+  out.single.resize(kept);
+  out.earlier = std::move(items);
   return out;
+}
+
+// The weld rule's candidates: the ends of the boundary edges, ascending.
+std::vector<uint32_t> boundary_vertices(const ReusedEdges& edges, size_t vertices) {
+  std::vector<uint8_t> on_boundary(vertices, 0);
+  for (uint32_t i = 0; i < vertices; ++i)
+    for (uint32_t k = edges.offsets[i]; k < edges.offsets[i + 1]; ++k)
+      if (edges.single[k] != 0) on_boundary[i] = on_boundary[edges.earlier[k]] = 1;
+  std::vector<uint32_t> out;
+  for (uint32_t v = 0; v < vertices; ++v)
+    if (on_boundary[v]) out.push_back(v);
+  return out;
+}
+
+// What a predicted frame derives from its reference and labels before it reads residuals.
+struct ReusedRegion {
+  ReuseLayout layout;
+  std::vector<Triangle> triangles;  // reused_triangles()
+  ReusedEdges edges;
+};
+
+ReusedRegion reused_region(const Mesh& reference, std::span<const uint32_t> labels) {
+  ReusedRegion r;
+  r.layout = reuse_layout(reference, labels);
+  r.triangles = reused_triangles(reference, labels, r.layout);
+  r.edges = reused_edges(r.triangles, r.layout.vertices.size());
+  return r;
 }
 
 int64_t neighbour_mean(std::span<const uint32_t> offsets, std::span<const uint32_t> items,
@@ -102,11 +146,11 @@ int64_t neighbour_mean(std::span<const uint32_t> offsets, std::span<const uint32
 // component of its earlier neighbours with the same owner patch (0 when there are none).
 struct ResidualPredictor {
   const ReuseLayout& layout;
-  const EarlierNeighbours& nb;
+  const ReusedEdges& nb;  // neighbours of other owners or modes are skipped where they are read
   const std::vector<uint32_t>& first;  // per canonical vertex: index of its first residual
   const std::vector<uint8_t>& count;   // per canonical vertex: residual count
   int64_t predict(std::span<const int32_t> residuals, uint32_t i, int c) const {
-    return neighbour_mean(nb.offsets, nb.items, layout.owner, first, count, residuals, i, c);
+    return neighbour_mean(nb.offsets, nb.earlier, layout.owner, first, count, residuals, i, c);
   }
 };
 
@@ -175,7 +219,8 @@ StatusOr<std::vector<uint8_t>> read_section(fmt::ByteReader& r, uint64_t max_out
                                             const char* name) {
   MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
   if (size > r.remaining())
-    return corrupt_stream(std::string("predicted frame: ") + name + " section runs past the payload");
+    return corrupt_stream(std::string("predicted frame: ") + name +
+                          " section runs past the payload");
   MC_ASSIGN_OR_RETURN(auto bytes, r.read_bytes(size));
   if (size == 0) return std::vector<uint8_t>();
   auto raw = fmt::zstd_decompress(bytes, max_output);
@@ -190,7 +235,7 @@ ResidualContext delta_context(const ResidualPredictor& p, std::span<const int64_
   uint64_t n = 0, nonzero = 0;
   int64_t sum = 0;  // |delta| < 2^32 and fewer than 2^31 neighbours: no overflow
   for (uint32_t k = p.nb.offsets[i]; k < p.nb.offsets[i + 1]; ++k) {
-    const uint32_t j = p.nb.items[k];
+    const uint32_t j = p.nb.earlier[k];
     if (p.layout.owner[j] != p.layout.owner[i] || p.count[j] != p.count[i]) continue;
     const int64_t d = deltas[p.first[j] + uint32_t(c)];
     ++n;
@@ -341,63 +386,49 @@ double weld_radius(double step, uint32_t units) {
   return double(units) * step / double(1 << kWeldRadiusBits);
 }
 
-// Each edge {a, b} is counted at its smaller end a, from a's triangles (a counting-sort
-// adjacency: linear in the triangles, where sorting every edge key took a fifth of a predicted
-// frame's decoding).
 std::vector<uint32_t> weld_candidates(std::span<const Triangle> reused_triangles,
                                       size_t reused_vertices) {
-  auto edge_ok = [&](uint32_t a, uint32_t b) {
-    return a != b && a < reused_vertices && b < reused_vertices;
-  };
-  // The edges of each triangle at their smaller end: offsets, then the larger ends.
-  std::vector<uint32_t> first(reused_vertices + 1, 0);
-  for (const Triangle& t : reused_triangles)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-      if (edge_ok(a, b)) ++first[std::min(a, b) + 1];
-    }
-  for (size_t v = 0; v < reused_vertices; ++v) first[v + 1] += first[v];
-  std::vector<uint32_t> other(first[reused_vertices]);
-  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
-  for (const Triangle& t : reused_triangles)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-      if (edge_ok(a, b)) other[fill[std::min(a, b)]++] = std::max(a, b);
-    }
-  std::vector<uint8_t> on_boundary(reused_vertices, 0);
-  for (uint32_t a = 0; a < reused_vertices; ++a) {
-    const auto begin = other.begin() + first[a], end = other.begin() + first[a + 1];
-    std::sort(begin, end);  // a vertex's few edges
-    for (auto i = begin; i != end;) {
-      auto j = i;
-      while (j != end && *j == *i) ++j;
-      if (j - i == 1) on_boundary[a] = on_boundary[*i] = 1;
-      i = j;
-    }
-  }
-  std::vector<uint32_t> out;
-  for (uint32_t v = 0; v < reused_vertices; ++v)
-    if (on_boundary[v]) out.push_back(v);
-  return out;
+  return boundary_vertices(reused_edges(reused_triangles, reused_vertices), reused_vertices);
 }
 
 namespace {
 
 // The search of the weld rule: `weld` (all 0) gets each point's nearest candidate within
-// `radius`.
-Status nearest_candidates(const Mesh& reused, std::span<const Vec3f> points, double radius,
+// `radius`, comparing each point with the candidates of the 27 cells around its cell.
+Status nearest_candidates(const Mesh& reused, std::span<const uint32_t> candidates,
+                          std::span<const Vec3f> points, double radius,
                           std::vector<uint32_t>& weld) {
-  const std::vector<uint32_t> candidates = weld_candidates(reused.triangles, reused.vertex_count());
   if (candidates.empty()) return Status();
   if (!(radius > 0.0) || !std::isfinite(radius))
     return corrupt_stream("predicted frame: weld radius is not positive");
-  // Candidates sorted by cell, then index: a cell's candidates are one equal_range.
+  auto same = [](const WeldCell& a, const WeldCell& b) {
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+  };
+  auto hash = [](const WeldCell& c) {  // neighbouring cells spread over the table
+    uint64_t h = uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL + uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL +
+                 uint64_t(c[2]) * 0x165667b19e3779f9ULL;
+    h ^= h >> 32;
+    h *= 0xd6e8feb86659fd93ULL;
+    return h ^ (h >> 32);
+  };
+  auto in_range = [](const WeldCell& c) {
+    return std::all_of(c.begin(), c.end(),
+                       [](int64_t x) { return x >= int64_t(kCellMin) && x <= int64_t(kCellMax); });
+  };
+  auto for_each_neighbour = [&](const WeldCell& home, auto&& f) {
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          const WeldCell cell{home[0] + dx, home[1] + dy, home[2] + dz};
+          if (in_range(cell) && !f(cell)) return;
+        }
+  };
+  // Candidates sorted by cell, then index: a cell's candidates are one range of `grid`.
   std::vector<std::pair<WeldCell, uint32_t>> grid;
   grid.reserve(candidates.size());
   for (uint32_t c : candidates) grid.push_back({weld_cell(reused.positions[c], radius), c});
   std::sort(grid.begin(), grid.end());
-  // Each occupied cell's range of `grid`, found by open addressing (27 lookups a point; a
-  // binary search per lookup took half of the weld rule's time).
+  // Each occupied cell's range, found by open addressing.
   struct Slot {
     WeldCell cell;
     uint32_t begin = 0, end = 0;  // end == 0: empty
@@ -406,17 +437,26 @@ Status nearest_candidates(const Mesh& reused, std::span<const Vec3f> points, dou
   while (table_size < 2 * grid.size()) table_size *= 2;
   std::vector<Slot> table(table_size);
   auto slot_of = [&](const WeldCell& c) {
-    uint64_t h = uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL ^ uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL ^
-                 uint64_t(c[2]) * 0x165667b19e3779f9ULL;
-    h ^= h >> 29;
-    size_t k = size_t(h) & (table_size - 1);
-    while (table[k].end != 0 && table[k].cell != c) k = (k + 1) & (table_size - 1);
+    size_t k = size_t(hash(c)) & (table_size - 1);
+    while (table[k].end != 0 && !same(table[k].cell, c)) k = (k + 1) & (table_size - 1);
     return k;
   };
+  // A filter of the cells near some candidate: each candidate marks the 27 cells around its
+  // own, so a point whose cell is unmarked has no candidate in the 27 cells around it and is
+  // skipped after one test (most points of a remainder are far from its seam).
+  size_t filter_bits = 64;
+  while (filter_bits < 8 * 27 * grid.size()) filter_bits *= 2;
+  std::vector<uint64_t> near(filter_bits / 64, 0);
+  auto filter_bit = [&](const WeldCell& c) { return size_t(hash(c) >> 7) & (filter_bits - 1); };
   for (uint32_t b = 0; b < grid.size();) {
     uint32_t e = b;
-    while (e < grid.size() && grid[e].first == grid[b].first) ++e;
+    while (e < grid.size() && same(grid[e].first, grid[b].first)) ++e;
     table[slot_of(grid[b].first)] = Slot{grid[b].first, b, e};
+    for_each_neighbour(grid[b].first, [&](const WeldCell& cell) {
+      const size_t bit = filter_bit(cell);
+      near[bit / 64] |= uint64_t(1) << (bit % 64);
+      return true;
+    });
     b = e;
   }
   const double r2 = radius * radius;
@@ -424,43 +464,45 @@ Status nearest_candidates(const Mesh& reused, std::span<const Vec3f> points, dou
   uint64_t work = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const WeldCell home = weld_cell(points[i], radius);
+    const size_t bit = filter_bit(home);
+    if ((near[bit / 64] >> (bit % 64) & 1) == 0) continue;
     double best_d2 = r2;
     uint32_t best = kNone;
-    for (int64_t dx = -1; dx <= 1; ++dx)
-      for (int64_t dy = -1; dy <= 1; ++dy)
-        for (int64_t dz = -1; dz <= 1; ++dz) {
-          const WeldCell cell{home[0] + dx, home[1] + dy, home[2] + dz};
-          if (std::any_of(cell.begin(), cell.end(),
-                          [](int64_t c) { return c < int64_t(kCellMin) || c > int64_t(kCellMax); }))
-            continue;
-          const Slot& slot = table[slot_of(cell)];
-          for (auto it = grid.begin() + slot.begin; it != grid.begin() + slot.end; ++it) {
-            if (++work > budget)
-              return limit_exceeded("predicted frame: the weld search needs more than " +
-                                    std::to_string(budget) + " comparisons");
-            const double d2 = distance2(points[i], reused.positions[it->second]);
-            if (d2 < best_d2 || (d2 == best_d2 && it->second < best)) {
-              best_d2 = d2;
-              best = it->second;
-            }
-          }
+    bool over = false;
+    for_each_neighbour(home, [&](const WeldCell& cell) {
+      const Slot& slot = table[slot_of(cell)];
+      for (auto it = grid.begin() + slot.begin; it != grid.begin() + slot.end; ++it) {
+        if (++work > budget) {
+          over = true;
+          return false;
         }
+        const double d2 = distance2(points[i], reused.positions[it->second]);
+        if (d2 < best_d2 || (d2 == best_d2 && it->second < best)) {
+          best_d2 = d2;
+          best = it->second;
+        }
+      }
+      return true;
+    });
+    if (over)
+      return limit_exceeded("predicted frame: the weld search needs more than " +
+                            std::to_string(budget) + " comparisons");
     if (best != kNone) weld[i] = best + 1;
   }
   return Status();
 }
 
-}  // namespace
-
-StatusOr<std::vector<uint32_t>> weld_by_position(const Mesh& reused, std::span<const Vec3f> points,
-                                                 double radius,
-                                                 std::span<const WeldException> exceptions) {
+// weld_by_position() with the candidates known.
+StatusOr<std::vector<uint32_t>> weld_to_candidates(const Mesh& reused,
+                                                   std::span<const uint32_t> candidates,
+                                                   std::span<const Vec3f> points, double radius,
+                                                   std::span<const WeldException> exceptions) {
   std::vector<uint32_t> weld(points.size(), 0);
   for (const Vec3f& p : points)
     for (float c : p)
       if (!std::isfinite(c))
         return corrupt_stream("predicted frame: remainder vertex is not finite");
-  MC_RETURN_IF_ERROR(nearest_candidates(reused, points, radius, weld));
+  MC_RETURN_IF_ERROR(nearest_candidates(reused, candidates, points, radius, weld));
   for (const WeldException& e : exceptions) {
     if (e.point >= points.size() || e.value > reused.vertex_count())
       return corrupt_stream("predicted frame: weld exception (" + std::to_string(e.point) + ", " +
@@ -470,6 +512,15 @@ StatusOr<std::vector<uint32_t>> weld_by_position(const Mesh& reused, std::span<c
     weld[e.point] = e.value;
   }
   return weld;
+}
+
+}  // namespace
+
+StatusOr<std::vector<uint32_t>> weld_by_position(const Mesh& reused, std::span<const Vec3f> points,
+                                                 double radius,
+                                                 std::span<const WeldException> exceptions) {
+  return weld_to_candidates(reused, weld_candidates(reused.triangles, reused.vertex_count()),
+                            points, radius, exceptions);
 }
 
 namespace {
@@ -596,9 +647,12 @@ DecodedFrame keyframe_state(Mesh mesh) {
 
 int residual_count(ResidualMode mode) {
   switch (mode) {
-    case ResidualMode::kNone: return 0;
-    case ResidualMode::kNormal: return 1;
-    case ResidualMode::kVector: return 3;
+    case ResidualMode::kNone:
+      return 0;
+    case ResidualMode::kNormal:
+      return 1;
+    case ResidualMode::kVector:
+      return 3;
   }
   return 0;
 }
@@ -748,7 +802,8 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   for (size_t k = 1; k < frame.weld_exceptions.size(); ++k)
     if (frame.weld_exceptions[k].point <= frame.weld_exceptions[k - 1].point)
       return invalid_argument("predicted frame: weld exceptions not ascending by point");
-  const ReuseLayout layout = reuse_layout(reference, frame.labels);
+  const ReusedRegion region = reused_region(reference, frame.labels);
+  const ReuseLayout& layout = region.layout;
   std::vector<uint32_t> first;
   std::vector<uint8_t> count;
   uint64_t total = 0;
@@ -756,8 +811,7 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   if (total != frame.residuals.size())
     return invalid_argument("predicted frame: " + std::to_string(frame.residuals.size()) +
                             " residuals, the layout needs " + std::to_string(total));
-  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout, count);
-  const ResidualPredictor predictor{layout, nb, first, count};
+  const ResidualPredictor predictor{layout, region.edges, first, count};
 
   fmt::ByteWriter w;
   const bool range = coding == ResidualCoding::kRange;
@@ -819,9 +873,13 @@ StatusOr<ResidualSectionSpan> locate_residual_section(std::span<const uint8_t> p
   return s;
 }
 
-StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
-                                               const Mesh& reference, uint64_t max_elements,
-                                               uint16_t format_minor) {
+namespace {
+
+// parse_predicted_frame(), leaving in `region` what the labels give of the reused region (the
+// decoder's reconstruction reads it again).
+StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const Mesh& reference,
+                                       uint64_t max_elements, uint16_t format_minor,
+                                       ReusedRegion& region) {
   PredictedFrame frame;
   fmt::ByteReader r(payload);
   MC_ASSIGN_OR_RETURN(const uint8_t flags, r.read_u8());
@@ -852,14 +910,14 @@ StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
   // Labels: at most 2 varints of 10 bytes per triangle.
   MC_ASSIGN_OR_RETURN(auto label_bytes, read_section(r, 20 * uint64_t(triangles) + 20, "labels"));
   MC_RETURN_IF_ERROR(decode_labels(label_bytes, triangles, uint32_t(patches), frame.labels));
-  const ReuseLayout layout = reuse_layout(reference, frame.labels);
+  region = reused_region(reference, frame.labels);
+  const ReuseLayout& layout = region.layout;
   std::vector<uint32_t> first;
   std::vector<uint8_t> count;
   uint64_t total = 0;
   residual_slots(layout, frame.patches, first, count, &total);
   if (total > 3 * max_elements) return limit_exceeded("predicted frame: too many residuals");
-  const EarlierNeighbours nb = earlier_neighbours(reference, frame.labels, layout, count);
-  const ResidualPredictor predictor{layout, nb, first, count};
+  const ResidualPredictor predictor{layout, region.edges, first, count};
   frame.residuals.resize(size_t(total));
   if ((flags & kFlagRangeCodedResiduals) != 0) {
     MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
@@ -905,15 +963,14 @@ StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
   return frame;
 }
 
-StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
-                                             const PredictedFrame& frame, int quantization_bits,
-                                             uint64_t max_elements) {
+// reconstruct_predicted() with the reused region of the frame's labels.
+StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const PredictedFrame& frame,
+                                   int quantization_bits, uint64_t max_elements,
+                                   ReusedRegion region) {
   const Mesh& ref = reference.mesh;
-  if (frame.labels.size() != ref.triangle_count())
-    return corrupt_stream("predicted frame: labels do not match the reference");
   if (reference.vertex_ids.size() != ref.vertex_count())
     return internal_error("reference frame without vertex ids");
-  const ReuseLayout layout = reuse_layout(ref, frame.labels);
+  const ReuseLayout& layout = region.layout;
   const double step = residual_step(ref, quantization_bits);
   if (!layout.vertices.empty() && !(step > 0.0))
     return corrupt_stream("predicted frame: quantization bits " +
@@ -942,7 +999,8 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
       const double d = double(frame.residuals[at++]) * step;
       for (int a = 0; a < 3; ++a) p[size_t(a)] += d * n[size_t(a)];
     } else if (pm.mode == ResidualMode::kVector) {
-      if (at + 3 > frame.residuals.size()) return corrupt_stream("predicted frame: residuals short");
+      if (at + 3 > frame.residuals.size())
+        return corrupt_stream("predicted frame: residuals short");
       for (int a = 0; a < 3; ++a) p[size_t(a)] += double(frame.residuals[at++]) * step;
     }
     for (int a = 0; a < 3; ++a) {
@@ -954,13 +1012,7 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
     out.source_vertex[i] = v;
   }
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
-  mesh.triangles.reserve(size_t(std::count_if(frame.labels.begin(), frame.labels.end(),
-                                              [](uint32_t l) { return l != 0; })));
-  for (size_t f = 0; f < frame.labels.size(); ++f) {
-    if (frame.labels[f] == 0) continue;
-    const Triangle& t = ref.triangles[f];
-    mesh.triangles.push_back({layout.slot[t[0]], layout.slot[t[1]], layout.slot[t[2]]});
-  }
+  mesh.triangles = std::move(region.triangles);
   if (!frame.remainder.empty()) {
     if (frame.weld_radius > kMaxWeldRadius)
       return corrupt_stream("predicted frame: weld radius out of range");
@@ -973,8 +1025,9 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
                             " vertices or triangles");
     if (frame.weld_radius != 0) {
       // `mesh` is the reused region so far: its positions and triangles, canonical.
-      auto weld = weld_by_position(mesh, rem->mesh.positions, weld_radius(step, frame.weld_radius),
-                                   frame.weld_exceptions);
+      auto weld =
+          weld_to_candidates(mesh, boundary_vertices(region.edges, reused), rem->mesh.positions,
+                             weld_radius(step, frame.weld_radius), frame.weld_exceptions);
       if (!weld.ok()) return weld.status().with_context("predicted frame remainder");
       rem->values = std::move(*weld);
     }
@@ -1003,14 +1056,33 @@ StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
   return out;
 }
 
+}  // namespace
+
+StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
+                                               const Mesh& reference, uint64_t max_elements,
+                                               uint16_t format_minor) {
+  ReusedRegion region;
+  return parse_payload(payload, reference, max_elements, format_minor, region);
+}
+
+StatusOr<DecodedFrame> reconstruct_predicted(const DecodedFrame& reference,
+                                             const PredictedFrame& frame, int quantization_bits,
+                                             uint64_t max_elements) {
+  if (frame.labels.size() != reference.mesh.triangle_count())
+    return corrupt_stream("predicted frame: labels do not match the reference");
+  return reconstruct(reference, frame, quantization_bits, max_elements,
+                     reused_region(reference.mesh, frame.labels));
+}
+
 ResidualPrediction::ResidualPrediction(const Mesh& reference, std::span<const uint32_t> labels,
                                        std::span<const PatchMotion> patches)
     : layout_(reuse_layout(reference, labels)) {
   uint64_t total = 0;
   residual_slots(layout_, patches, first_, count_, &total);
-  EarlierNeighbours nb = earlier_neighbours(reference, labels, layout_, count_);
-  offsets_ = std::move(nb.offsets);
-  items_ = std::move(nb.items);
+  ReusedEdges edges =
+      reused_edges(reused_triangles(reference, labels, layout_), layout_.vertices.size());
+  offsets_ = std::move(edges.offsets);
+  items_ = std::move(edges.earlier);
 }
 
 int64_t ResidualPrediction::predict(std::span<const int32_t> residuals, uint32_t i, int c) const {
@@ -1018,12 +1090,12 @@ int64_t ResidualPrediction::predict(std::span<const int32_t> residuals, uint32_t
 }
 
 StatusOr<DecodedFrame> decode_predicted_frame(std::span<const uint8_t> payload,
-                                              const DecodedFrame& reference,
-                                              int quantization_bits, uint64_t max_elements,
-                                              uint16_t format_minor) {
+                                              const DecodedFrame& reference, int quantization_bits,
+                                              uint64_t max_elements, uint16_t format_minor) {
+  ReusedRegion region;
   MC_ASSIGN_OR_RETURN(PredictedFrame frame,
-                      parse_predicted_frame(payload, reference.mesh, max_elements, format_minor));
-  return reconstruct_predicted(reference, frame, quantization_bits, max_elements);
+                      parse_payload(payload, reference.mesh, max_elements, format_minor, region));
+  return reconstruct(reference, frame, quantization_bits, max_elements, std::move(region));
 }
 
 }  // namespace mc

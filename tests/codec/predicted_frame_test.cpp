@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 
@@ -266,8 +267,8 @@ PredictedFrame golden_frame(const Mesh& ref) {
   for (size_t t = n / 3; t < n; ++t) frame.labels[t] = 2;
   const double step = residual_step(ref, kQp);
   const double c = std::cos(0.01), s = std::sin(0.01);
-  frame.patches.push_back(
-      *quantize_motion({c, -s, 0, s, c, 0, 0, 0, 1}, {0.02, 0, -0.01}, step, ResidualMode::kNormal));
+  frame.patches.push_back(*quantize_motion({c, -s, 0, s, c, 0, 0, 0, 1}, {0.02, 0, -0.01}, step,
+                                           ResidualMode::kNormal));
   const std::array<double, 9> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
   frame.patches.push_back(*quantize_motion(identity, {0, 0.005, 0}, step, ResidualMode::kVector));
   const ReuseLayout layout = reuse_layout(ref, frame.labels);
@@ -348,8 +349,8 @@ TEST(PredictedFrame, ReconstructionMovesReusedVerticesAndWeldsTheRemainder) {
     EXPECT_GE(decoded->vertex_ids[i], f.reference.next_id);
     EXPECT_EQ(decoded->source_vertex[i], DecodedFrame::kNoSource);
   }
-  EXPECT_EQ(decoded->next_id, f.reference.next_id + (decoded->mesh.vertex_count() -
-                                                     layout.vertices.size()));
+  EXPECT_EQ(decoded->next_id,
+            f.reference.next_id + (decoded->mesh.vertex_count() - layout.vertices.size()));
 }
 
 TEST(PredictedFrame, MotionQuantizationIsFine) {
@@ -425,8 +426,9 @@ TEST(PredictedFrame, GarbageRangeCodedResidualsFailOrParse) {
   std::vector<uint8_t> section(good.begin() + std::ptrdiff_t(at.begin),
                                good.begin() + std::ptrdiff_t(at.end));
   ASSERT_GE(section.size(), 4u);
-  EXPECT_TRUE(parse_predicted_frame(with_residual_section(good, section), f.reference.mesh,
-                                    1u << 20, 2).ok());
+  EXPECT_TRUE(
+      parse_predicted_frame(with_residual_section(good, section), f.reference.mesh, 1u << 20, 2)
+          .ok());
   std::vector<uint8_t> longer = section, shorter = section;
   longer.push_back(0);
   shorter.pop_back();
@@ -439,8 +441,8 @@ TEST(PredictedFrame, GarbageRangeCodedResidualsFailOrParse) {
   for (int trial = 0; trial < 300; ++trial) {
     std::vector<uint8_t> garbage(rng() % 400);
     for (uint8_t& b : garbage) b = uint8_t(rng());
-    auto r = parse_predicted_frame(with_residual_section(good, garbage), f.reference.mesh,
-                                   1u << 20, 2);
+    auto r =
+        parse_predicted_frame(with_residual_section(good, garbage), f.reference.mesh, 1u << 20, 2);
     if (r.ok()) {
       ++parsed;
       EXPECT_EQ(r->residuals.size(), f.frame.residuals.size());
@@ -473,8 +475,8 @@ TEST(PredictedFrame, NoReuseIsTheRemainderAlone) {
   // A keyframe payload has no weld attribute: a predicted remainder must have one.
   EXPECT_FALSE(reconstruct_predicted(f.reference, none, kQp, 1u << 20).ok());
   Mesh rem = test::uv_sphere(2.0f, 5, 6);
-  none.remainder = *encode_labelled_mesh(rem, std::vector<uint32_t>(rem.vertex_count(), 0),
-                                         {kQp, 7});
+  none.remainder =
+      *encode_labelled_mesh(rem, std::vector<uint32_t>(rem.vertex_count(), 0), {kQp, 7});
   auto decoded = reconstruct_predicted(f.reference, none, kQp, 1u << 20);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   EXPECT_EQ(decoded->mesh.triangle_count(), rem.triangle_count());
@@ -679,6 +681,83 @@ TEST(PositionWelds, RuleWeldsToTheNearestBoundaryVertex) {
   auto clamped = weld_by_position(far, far_points, 1e-20);
   ASSERT_TRUE(clamped.ok()) << clamped.status().to_string();
   EXPECT_EQ((*clamped)[0], 2u);
+}
+
+// The rule's definitions written out plainly: candidates from counting each undirected edge
+// over all triangles, welds from comparing every point with every candidate. The decoder's
+// grid search must agree with it on a region with holes, a non-manifold edge and repeated
+// corners, at radii from below the point spacing to several cells, with points scattered
+// near the candidates and far from them.
+TEST(PositionWelds, SearchAgreesWithComparingEveryPair) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Mesh region;
+  const int n = 12;  // an n x n grid of vertices, two triangles a square, some squares left out
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      region.positions.push_back(
+          {float(x) + 0.3f * unit(rng), float(y) + 0.3f * unit(rng), 0.2f * unit(rng)});
+  auto at = [&](int x, int y) { return uint32_t(y * n + x); };
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      if ((x * 7 + y * 3) % 5 == 0) continue;  // holes
+      region.triangles.push_back({at(x, y), at(x + 1, y), at(x + 1, y + 1)});
+      region.triangles.push_back({at(x, y), at(x + 1, y + 1), at(x, y + 1)});
+    }
+  region.triangles.push_back({at(2, 2), at(3, 3), at(7, 7)});  // a third triangle on an edge
+  region.triangles.push_back({at(5, 5), at(5, 5), at(9, 1)});  // repeated corners
+
+  std::map<std::pair<uint32_t, uint32_t>, int> edge_count;
+  for (const Triangle& t : region.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (a != b) ++edge_count[{std::min(a, b), std::max(a, b)}];
+    }
+  std::vector<uint32_t> expected_candidates;
+  for (uint32_t v = 0; v < region.vertex_count(); ++v)
+    if (std::any_of(edge_count.begin(), edge_count.end(), [&](const auto& e) {
+          return e.second == 1 && (e.first.first == v || e.first.second == v);
+        }))
+      expected_candidates.push_back(v);
+  const std::vector<uint32_t> candidates = weld_candidates(region.triangles, region.vertex_count());
+  ASSERT_EQ(candidates, expected_candidates);
+
+  std::vector<Vec3f> points;
+  std::normal_distribution<float> jitter(0.0f, 0.3f);
+  for (int k = 0; k < 400; ++k) {
+    Vec3f p = region.positions[size_t(rng() % region.vertex_count())];
+    for (float& c : p) c += jitter(rng);
+    points.push_back(p);
+  }
+  for (int k = 0; k < 100; ++k) points.push_back({20 * unit(rng), 20 * unit(rng), unit(rng)});
+  points.push_back(region.positions[candidates[3]]);  // exactly on a candidate
+  for (double radius : {0.01, 0.1, 0.25, 0.5, 0.9, 2.0}) {
+    auto got = weld_by_position(region, points, radius);
+    ASSERT_TRUE(got.ok()) << got.status().to_string();
+    size_t welded = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      double best_d2 = radius * radius;
+      uint32_t best = 0;
+      for (uint32_t c : candidates) {
+        const Vec3f& q = region.positions[c];
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double d = double(points[i][size_t(a)]) - double(q[size_t(a)]);
+          d2 += d * d;
+        }
+        if (d2 < best_d2 || (d2 == best_d2 && (best == 0 || c + 1 < best))) {  // r included
+          best_d2 = d2;
+          best = c + 1;
+        }
+      }
+      ASSERT_EQ((*got)[i], best) << "point " << i << " at radius " << radius;
+      welded += best != 0;
+    }
+    EXPECT_GT(welded, 0u) << radius;
+    if (radius < 1.0) {
+      EXPECT_LT(welded, points.size()) << radius;
+    }
+  }
 }
 
 // Every truncation, and the fields of 1.3: a radius of 0 or above the maximum, position welds
