@@ -127,6 +127,12 @@ ReusedRegion reused_region(const Mesh& reference, std::span<const uint32_t> labe
   return r;
 }
 
+// The prediction's rounding: half away from zero.
+int64_t rounded_mean(int64_t sum, int64_t n) {
+  if (n == 0) return 0;
+  return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+}
+
 int64_t neighbour_mean(std::span<const uint32_t> offsets, std::span<const uint32_t> items,
                        std::span<const uint32_t> owner, std::span<const uint32_t> first,
                        std::span<const uint8_t> count, std::span<const int32_t> residuals,
@@ -138,8 +144,7 @@ int64_t neighbour_mean(std::span<const uint32_t> offsets, std::span<const uint32
     sum += residuals[first[j] + uint32_t(c)];
     ++n;
   }
-  if (n == 0) return 0;
-  return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+  return rounded_mean(sum, n);
 }
 
 // Prediction of residual component `c` of canonical vertex `i`: the rounded mean of the same
@@ -267,9 +272,23 @@ Status decode_range_residuals(std::span<const uint8_t> bytes, const ResidualPred
   ResidualDecoder dec(bytes);
   for (uint32_t i = 0; i < p.layout.vertices.size(); ++i)
     for (int c = 0; c < p.count[i]; ++c) {
-      auto d = dec.get(delta_context(p, deltas, i, c));
+      // The context and the prediction read the same neighbours: one pass (delta_context()
+      // and neighbour_mean() in one).
+      uint64_t n = 0, nonzero = 0;
+      int64_t delta_sum = 0, sum = 0;
+      for (uint32_t k = p.nb.offsets[i]; k < p.nb.offsets[i + 1]; ++k) {
+        const uint32_t j = p.nb.earlier[k];
+        if (p.layout.owner[j] != p.layout.owner[i] || p.count[j] != p.count[i]) continue;
+        const uint32_t at = p.first[j] + uint32_t(c);
+        ++n;
+        nonzero += deltas[at] != 0;
+        delta_sum += deltas[at];
+        sum += residuals[at];
+      }
+      const int64_t prediction = rounded_mean(sum, int64_t(n));
+      auto d = dec.get(make_residual_context(p.count[i] == 3 ? 1 + c : 0, n, nonzero, delta_sum));
       if (!d.ok()) return d.status().with_context("predicted frame residuals");
-      const int64_t v = *d + p.predict(residuals, i, c);
+      const int64_t v = *d + prediction;
       if (v < INT32_MIN || v > INT32_MAX)
         return corrupt_stream("predicted frame: residual out of range");
       deltas[p.first[i] + uint32_t(c)] = *d;
@@ -441,20 +460,27 @@ Status nearest_candidates(const Mesh& reused, std::span<const uint32_t> candidat
     while (table[k].end != 0 && !same(table[k].cell, c)) k = (k + 1) & (table_size - 1);
     return k;
   };
-  // A filter of the cells near some candidate: each candidate marks the 27 cells around its
-  // own, so a point whose cell is unmarked has no candidate in the 27 cells around it and is
-  // skipped after one test (most points of a remainder are far from its seam).
+  // Two filters (bit sets over the hash): the cells near some candidate, where each candidate
+  // marks the 27 cells around its own, so that a point whose cell is unmarked (most points of
+  // a remainder lie far from its seam) is skipped after one test; and the occupied cells, so
+  // that the other points look up only those of their 27 cells that may hold a candidate.
   size_t filter_bits = 64;
   while (filter_bits < 8 * 27 * grid.size()) filter_bits *= 2;
-  std::vector<uint64_t> near(filter_bits / 64, 0);
+  std::vector<uint64_t> near(filter_bits / 64, 0), occupied(filter_bits / 64, 0);
   auto filter_bit = [&](const WeldCell& c) { return size_t(hash(c) >> 7) & (filter_bits - 1); };
+  auto set = [](std::vector<uint64_t>& bits, size_t bit) {
+    bits[bit / 64] |= uint64_t(1) << (bit % 64);
+  };
+  auto test = [](const std::vector<uint64_t>& bits, size_t bit) {
+    return (bits[bit / 64] >> (bit % 64) & 1) != 0;
+  };
   for (uint32_t b = 0; b < grid.size();) {
     uint32_t e = b;
     while (e < grid.size() && same(grid[e].first, grid[b].first)) ++e;
     table[slot_of(grid[b].first)] = Slot{grid[b].first, b, e};
+    set(occupied, filter_bit(grid[b].first));
     for_each_neighbour(grid[b].first, [&](const WeldCell& cell) {
-      const size_t bit = filter_bit(cell);
-      near[bit / 64] |= uint64_t(1) << (bit % 64);
+      set(near, filter_bit(cell));
       return true;
     });
     b = e;
@@ -464,12 +490,12 @@ Status nearest_candidates(const Mesh& reused, std::span<const uint32_t> candidat
   uint64_t work = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const WeldCell home = weld_cell(points[i], radius);
-    const size_t bit = filter_bit(home);
-    if ((near[bit / 64] >> (bit % 64) & 1) == 0) continue;
+    if (!test(near, filter_bit(home))) continue;
     double best_d2 = r2;
     uint32_t best = kNone;
     bool over = false;
     for_each_neighbour(home, [&](const WeldCell& cell) {
+      if (!test(occupied, filter_bit(cell))) return true;
       const Slot& slot = table[slot_of(cell)];
       for (auto it = grid.begin() + slot.begin; it != grid.begin() + slot.end; ++it) {
         if (++work > budget) {
