@@ -1,20 +1,19 @@
 #include "codec/frame_predictor.h"
 
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
-
-#include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
-#include <nlohmann/json.hpp>
 
 #include "codec/keyframe_codec.h"
 #include "codec/seam_zipper.h"
@@ -67,7 +66,6 @@ std::vector<uint8_t> irregular_vertices(const Surface& s) {
   return out;
 }
 
-
 // The largest distance to the surface of `to` from the points of a triangular grid over the
 // triangle (a, b, c) with `n` intervals per side (n = 2: corners and edge midpoints).
 double triangle_distance(const Vec3& a, const Vec3& b, const Vec3& c,
@@ -75,7 +73,8 @@ double triangle_distance(const Vec3& a, const Vec3& b, const Vec3& c,
   double out = to.closest((a + b + c) / 3.0).distance;
   for (int i = 0; i <= n; ++i)
     for (int j = 0; i + j <= n; ++j)
-      out = std::max(out, to.closest(a + (b - a) * (i / double(n)) + (c - a) * (j / double(n))).distance);
+      out = std::max(
+          out, to.closest(a + (b - a) * (i / double(n)) + (c - a) * (j / double(n))).distance);
   return out;
 }
 
@@ -88,13 +87,12 @@ double largest_grid_distance(const Surface& from, const match::ClosestPointFinde
   double out = 0.0;
   for (size_t f = 0; f < from.triangle_count(); ++f) {
     const match::Tri& t = from.triangles[f];
-    out = std::max(out, triangle_distance(from.positions[t[0]], from.positions[t[1]],
-                                          from.positions[t[2]], to,
-                                          f < first_seam ? kGrid : kSeamGrid));
+    out = std::max(
+        out, triangle_distance(from.positions[t[0]], from.positions[t[1]], from.positions[t[2]], to,
+                               f < first_seam ? kGrid : kSeamGrid));
   }
   return out;
 }
-
 
 // Splits the triangles in `tris` (all incident to vertex v) into fans connected through edges
 // at v; returns the fan id per entry.
@@ -113,7 +111,6 @@ std::vector<uint32_t> fans_at(uint32_t v, std::span<const uint32_t> tris,
   for (size_t i = 0; i < tris.size(); ++i) fan[i] = uf.find(uint32_t(i));
   return fan;
 }
-
 
 // A set of reference triangles that moves rigidly, and where each of its vertices lands on
 // the new frame. Two sources fill it: the matcher's accepted patches (images through their
@@ -155,8 +152,12 @@ class Planner {
  public:
   Planner(const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings,
           const PredictorOptions& options, uint64_t useful_below, PredictorStats& stats)
-      : ref_(reference), frame_(frame), settings_(settings), options_(options),
-        useful_below_(useful_below), stats_(stats) {}
+      : ref_(reference),
+        frame_(frame),
+        settings_(settings),
+        options_(options),
+        useful_below_(useful_below),
+        stats_(stats) {}
 
   StatusOr<std::optional<PredictedFrame>> run();
 
@@ -173,7 +174,7 @@ class Planner {
   double lowest_over_bound_ = 0;  // of plan_once's failed checks: the lowest Hausdorff (rel.)
   void reset_plan();
   void initial_labels();
-  bool clean_reuse();                // topology of the reused region; true if it changed
+  bool clean_reuse();  // topology of the reused region; true if it changed
   bool clean_reuse_once();
   bool drop_chords();
   Status place_vertices(bool* changed);  // residuals; drops what misses the surface
@@ -188,12 +189,25 @@ class Planner {
   // The corners of the reused triangle closest to p (canonical indices), appended to `out`.
   void add_near(const Vec3& p, std::vector<uint32_t>& out) const;
   Status encode_remainder(const DecodedFrame& reused);  // plan_.remainder and weld_radius
+  // Splits the remainder's seam triangles that lie off the new frame (see the definition).
+  void refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const;
   std::string seam_failure_;
-  size_t t_irregular_edge_vertices_ = 0;  // of the new frame itself
+  size_t t_irregular_edge_vertices_ = 0;     // of the new frame itself
   std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
   std::unordered_set<uint32_t> t_pinched_;   // its vertices with several fans
   size_t t_pinched_count_ = 0;
   void drop_around(std::span<const uint32_t> reference_vertices, bool whole_components);
+  // Drops the reuse `rings` rings of reference triangles deep around reference vertices.
+  void drop_rings(std::vector<uint32_t> reference_vertices, int rings);
+  // Drops the reuse around the far places of a plan over the bound (canonical indices), deeper
+  // where an earlier round of the plan already dropped it nearby.
+  void drop_far(std::span<const uint32_t> canonical);
+  struct FarDrop {
+    Vec3 at;    // a far reused vertex's reference position
+    int rings;  // how deep the reuse around it was dropped
+  };
+  std::vector<FarDrop> far_drops_;  // of the current plan_once
+  double edge_length_ = 0;          // mean edge length of the reference
   // Marks the reference vertices of `canonical` and their neighbours tight; true if any was
   // not (and residual slack is in use).
   bool tighten_around(std::span<const uint32_t> canonical);
@@ -277,6 +291,11 @@ Status Planner::prepare() {
   diag_ = bounding_box(frame_).diagonal();
   tol_ = 0.5 * options_.max_error * diag_;
   if (!(step_ > 0) || !(tol_ > 0)) return invalid_argument("predictor: empty frame");
+  double length_sum = 0;
+  for (const match::Tri& t : R_.triangles)
+    for (int k = 0; k < 3; ++k)
+      length_sum += (R_.positions[t[size_t(k)]] - R_.positions[t[size_t((k + 1) % 3)]]).norm();
+  edge_length_ = R_.triangle_count() ? length_sum / double(3 * R_.triangle_count()) : 0.0;
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder finder, match::ClosestPointFinder::build(T_));
   t_finder_.emplace(std::move(finder));
   return Status();
@@ -386,7 +405,8 @@ bool Planner::drop_chords() {
       for (uint32_t g : r_vt_.of(a))
         if (g != f && labels[g] && std::count(R_.triangles[g].begin(), R_.triangles[g].end(), b))
           other = g;
-      const int mine = corners_on_boundary(f), theirs = other == kNone ? -1 : corners_on_boundary(other);
+      const int mine = corners_on_boundary(f),
+                theirs = other == kNone ? -1 : corners_on_boundary(other);
       if (mine > theirs || (mine == theirs && f < other)) drop.push_back(f);
     }
   }
@@ -417,9 +437,9 @@ Status Planner::place_vertices(bool* changed) {
       continue;
     }
     const RigidMotion& m = motions[k];
-    const Vec3d moved = m.apply({double(ref_.mesh.positions[v][0]),
-                                 double(ref_.mesh.positions[v][1]),
-                                 double(ref_.mesh.positions[v][2])});
+    const Vec3d moved =
+        m.apply({double(ref_.mesh.positions[v][0]), double(ref_.mesh.positions[v][1]),
+                 double(ref_.mesh.positions[v][2])});
     moved_at[i] = moved;
     const Vec3 d = *image[i] - to_eigen(moved);
     const Vec3d nr = m.rotate(normals_[v]);
@@ -450,8 +470,10 @@ Status Planner::place_vertices(bool* changed) {
   for (size_t k = 0; k < np; ++k) {
     if (count[k] == 0) continue;
     ResidualMode mode = ResidualMode::kNormal;
-    if (nonzero[k] == 0 || failing_0[k] * 10 <= count[k]) mode = ResidualMode::kNone;
-    else if (failing_n[k] * 50 > count[k]) mode = ResidualMode::kVector;
+    if (nonzero[k] == 0 || failing_0[k] * 10 <= count[k])
+      mode = ResidualMode::kNone;
+    else if (failing_n[k] * 50 > count[k])
+      mode = ResidualMode::kVector;
     plan_.patches[k].mode = mode;
   }
   plan_.residuals.clear();
@@ -531,9 +553,9 @@ Status Planner::fit_offsets(int iterations) {
     for (size_t i = 0; i < n; ++i) {
       const uint32_t v = layout_.vertices[i];
       const RigidMotion& m = motions[layout_.owner[i]];
-      moved[i] = to_eigen(m.apply({double(ref_.mesh.positions[v][0]),
-                                   double(ref_.mesh.positions[v][1]),
-                                   double(ref_.mesh.positions[v][2])}));
+      moved[i] =
+          to_eigen(m.apply({double(ref_.mesh.positions[v][0]), double(ref_.mesh.positions[v][1]),
+                            double(ref_.mesh.positions[v][2])}));
       dir[i] = to_eigen(m.rotate(normals_[v]));
       const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
       if (mode == ResidualMode::kNormal) {
@@ -664,7 +686,8 @@ Status Planner::fit_offsets(int iterations) {
       if (unknown[i] != kNone) offset[i] += ds[unknown[i]];
     for (Row& row : rows)
       for (int a = 0; a < 3; ++a)
-        if (const uint32_t u = unknown[row.v[size_t(a)]]; u != kNone) row.r -= row.j[size_t(a)] * ds[u];
+        if (const uint32_t u = unknown[row.v[size_t(a)]]; u != kNone)
+          row.r -= row.j[size_t(a)] * ds[u];
   }
   // Per vertex, the slack its residual may take (in steps) without a row it is in passing the
   // budget: a row's deviation moves by at most the largest change of its corners.
@@ -733,7 +756,8 @@ void Planner::toward_prediction(std::span<const double> target, std::span<const 
     const double s = tight_[layout_.vertices[i]] ? 0.5 : std::max(0.5, slack[i]);
     const double lo = std::ceil(target[i] - s), hi = std::floor(target[i] + s);
     if (!(lo <= hi) || std::abs(lo) > double(1 << 30) || std::abs(hi) > double(1 << 30)) continue;
-    const int32_t r = int32_t(std::clamp(double(prediction.predict(plan_.residuals, i, 0)), lo, hi));
+    const int32_t r =
+        int32_t(std::clamp(double(prediction.predict(plan_.residuals, i, 0)), lo, hi));
     int32_t& current = plan_.residuals[prediction.first(i)];
     if (r == current) continue;
     const Vec3 p = moved[i] + double(r) * step_ * dir[i];
@@ -769,8 +793,8 @@ Status Planner::cover(const DecodedFrame& reused) {
   // beside the region projects onto a boundary edge or corner).
   auto inside = [&](const Vec3& p, uint32_t triangle) {
     const match::Tri& t = A.triangles[triangle];
-    const match::TriangleProjection pr = match::project_on_triangle(
-        p, A.positions[t[0]], A.positions[t[1]], A.positions[t[2]]);
+    const match::TriangleProjection pr =
+        match::project_on_triangle(p, A.positions[t[0]], A.positions[t[1]], A.positions[t[2]]);
     if (pr.feature == 6) return true;
     if (pr.feature < 3) return !next.count(t[size_t(pr.feature)]);
     const int k = pr.feature - 3;
@@ -799,8 +823,10 @@ bool Planner::clean_remainder() {
     tris.clear();
     bool any_out = false;
     for (uint32_t t : t_vt_.of(v)) {
-      if (in_b_[t]) tris.push_back(t);
-      else any_out = true;
+      if (in_b_[t])
+        tris.push_back(t);
+      else
+        any_out = true;
     }
     if (tris.size() < 2 || !any_out) continue;
     const std::vector<uint32_t> fan = fans_at(v, tris, T_.triangles);
@@ -813,14 +839,10 @@ bool Planner::clean_remainder() {
   return changed;
 }
 
-
-
-
-
-
 SeamInput Planner::seam_input(const DecodedFrame& reused) const {
-  return SeamInput{reused.mesh, T_, t_vt_, in_b_, t_directed_, t_pinched_,
-                   [this](const Vec3& p) { return a_triangles_[a_finder_->closest(p).triangle]; }};
+  return SeamInput{reused.mesh, T_, t_vt_, in_b_, t_directed_, t_pinched_, [this](const Vec3& p) {
+                     return a_triangles_[a_finder_->closest(p).triangle];
+                   }};
 }
 
 void Planner::add_near(const Vec3& p, std::vector<uint32_t>& out) const {
@@ -857,8 +879,11 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
   }
   for (const match::Tri& t : seam_.fill)
     rem.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
+  const size_t before_splits = rem.vertex_count();
+  refine_seam(rem, weld, reused.mesh);
+  stats_.seam_splits = uint32_t(rem.vertex_count() - before_splits);
   stats_.remainder_triangles = remainder;
-  stats_.seam_triangles = uint32_t(seam_.fill.size());
+  stats_.seam_triangles = uint32_t(rem.triangles.size() - remainder);
   plan_.remainder.clear();
   plan_.weld_radius = 0;
   plan_.weld_exceptions.clear();
@@ -875,10 +900,113 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
   return Status();
 }
 
+// Seam refinement. The seam's triangles (the fill, and remainder triangles with snapped
+// corners) have their corners on the surface but can span a stretch of high curvature: on
+// tvmc-collision where the blobs merge, triangles two grid edges long whose middles lie 1.6% of
+// the diagonal off the new frame, while every reused triangle is within the bound. Dropping
+// reuse there only moves the seam one vertex along the same stretch. Such a triangle is split
+// instead, with a new vertex on the new frame: at the middle of its longest edge that no reused
+// triangle has (both triangles on the edge are split), else at its centroid; the new vertex is
+// the new frame's closest point to that place. The remainder is coded with its new vertices as
+// any other (the weld rule and its exceptions see them as new), and the reused region is not
+// touched, so the seam stays closed. A split triangle's parts are checked again, up to
+// kSeamSplitPasses times.
+constexpr int kSeamSplitPasses = 6;
+constexpr double kSeamSplitFraction = 0.95;  // of the bound
+
+void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const {
+  const double limit = kSeamSplitFraction * options_.max_error * diag_;
+  std::unordered_set<uint64_t> reused_edges;
+  for (const Triangle& t : reused.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      reused_edges.insert(edge_key(std::min(a, b), std::max(a, b)));
+    }
+  auto pos = [&](uint32_t v) { return to_eigen(rem.positions[v]); };
+  // An edge of the remainder that a reused triangle has too (between two welded corners).
+  auto is_reused_edge = [&](uint32_t a, uint32_t b) {
+    if (weld[a] == 0 || weld[b] == 0) return false;
+    const uint32_t ca = weld[a] - 1, cb = weld[b] - 1;
+    return reused_edges.count(edge_key(std::min(ca, cb), std::max(ca, cb))) != 0;
+  };
+  auto add_vertex = [&](const Vec3& near) {
+    const Vec3 p = t_finder_->closest(near).point;
+    rem.positions.push_back({float(p[0]), float(p[1]), float(p[2])});
+    weld.push_back(0);
+    return uint32_t(rem.positions.size() - 1);
+  };
+  // Per triangle: a seam triangle (a welded corner), or a part of a split one.
+  std::vector<uint8_t> seam(rem.triangles.size());
+  for (size_t f = 0; f < rem.triangles.size(); ++f) {
+    const Triangle& t = rem.triangles[f];
+    seam[f] = weld[t[0]] != 0 || weld[t[1]] != 0 || weld[t[2]] != 0;
+  }
+  for (int pass = 0; pass < kSeamSplitPasses; ++pass) {
+    std::vector<uint64_t> split_edges;  // undirected keys
+    std::vector<uint32_t> split_centroids;
+    for (uint32_t f = 0; f < rem.triangles.size(); ++f) {
+      const Triangle& t = rem.triangles[f];
+      if (!seam[f]) continue;  // the new frame's own triangle
+      if (triangle_distance(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_, kSeamGrid) <= limit)
+        continue;
+      int best = -1;
+      double best_len = 0;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+        const double len = (pos(a) - pos(b)).squaredNorm();
+        if (!is_reused_edge(a, b) && len > best_len) best = k, best_len = len;
+      }
+      if (best < 0) {
+        split_centroids.push_back(f);
+        continue;
+      }
+      const uint32_t a = t[size_t(best)], b = t[size_t((best + 1) % 3)];
+      split_edges.push_back(edge_key(std::min(a, b), std::max(a, b)));
+    }
+    if (split_edges.empty() && split_centroids.empty()) return;
+    for (uint32_t f : split_centroids) {
+      const Triangle t = rem.triangles[f];
+      const uint32_t m = add_vertex((pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0);
+      rem.triangles[f] = {t[0], t[1], m};
+      rem.triangles.push_back({t[1], t[2], m});
+      rem.triangles.push_back({t[2], t[0], m});
+      seam.resize(rem.triangles.size(), 1);
+    }
+    std::sort(split_edges.begin(), split_edges.end());
+    split_edges.erase(std::unique(split_edges.begin(), split_edges.end()), split_edges.end());
+    // Each directed edge's triangle, kept up to date through the splits.
+    std::unordered_map<uint64_t, uint32_t> edge_triangle;
+    auto note_edges = [&](uint32_t f) {
+      const Triangle& t = rem.triangles[f];
+      for (int k = 0; k < 3; ++k) edge_triangle[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])] = f;
+    };
+    for (uint32_t f = 0; f < rem.triangles.size(); ++f) note_edges(f);
+    for (uint64_t e : split_edges) {
+      const uint32_t a = uint32_t(e >> 32), b = uint32_t(e & 0xffffffffu);
+      const uint32_t m = add_vertex((pos(a) + pos(b)) / 2.0);
+      for (const uint64_t directed : {edge_key(a, b), edge_key(b, a)}) {
+        auto it = edge_triangle.find(directed);
+        if (it == edge_triangle.end()) continue;  // an open edge: one side only
+        const uint32_t f = it->second;
+        edge_triangle.erase(it);
+        const uint32_t x = uint32_t(directed >> 32), y = uint32_t(directed & 0xffffffffu);
+        const Triangle t = rem.triangles[f];
+        const uint32_t z = t[0] != x && t[0] != y ? t[0] : t[1] != x && t[1] != y ? t[1] : t[2];
+        rem.triangles[f] = {x, m, z};
+        rem.triangles.push_back({m, y, z});
+        seam[f] = 1;
+        seam.push_back(1);
+        note_edges(f);
+        note_edges(uint32_t(rem.triangles.size() - 1));
+      }
+    }
+  }
+}
+
 // Reused vertices (canonical indices) of the decoded triangles where the decoded frame and the
 // new frame are more than `fraction` x the bound apart, from either side.
 StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame& decoded,
-                                                              double fraction) const {
+                                                             double fraction) const {
   const double limit = fraction * options_.max_error * diag_;
   const uint32_t reused_n = uint32_t(layout_.vertices.size());
   const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
@@ -889,11 +1017,18 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
   };
   for (uint32_t f = 0; f < D.triangle_count(); ++f) {
     const match::Tri& t = D.triangles[f];
-    if (t[0] >= reused_n && t[1] >= reused_n && t[2] >= reused_n) continue;
+    // The fine grid on every triangle: the sampled check finds places between the coarse
+    // grid's points of a reused triangle (tvmc-collision: 1.3e-3 inside a triangle whose
+    // corners, edge midpoints and centroid are within the bound), and a place it finds but
+    // this search does not is never dropped.
     const bool is_far = triangle_distance(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
-                                          *t_finder_,
-                                          f < a_triangles_.size() ? kGrid : kSeamGrid) > limit;
-    if (is_far) add_reused(t);
+                                          *t_finder_, kSeamGrid) > limit;
+    if (!is_far) continue;
+    if (t[0] < reused_n || t[1] < reused_n || t[2] < reused_n) {
+      add_reused(t);
+    } else {  // a part of a split seam triangle: the reuse nearest to it
+      add_near((D.positions[t[0]] + D.positions[t[1]] + D.positions[t[2]]) / 3.0, far);
+    }
   }
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
   auto check = [&](const Vec3& p) {
@@ -928,8 +1063,10 @@ match::UnionFind Planner::vertex_connected(std::span<const uint32_t> labels) con
     uint32_t first = kNone;
     for (uint32_t t : r_vt_.of(v))
       if (labels.empty() || labels[t]) {
-        if (first == kNone) first = t;
-        else uf.unite(first, t);
+        if (first == kNone)
+          first = t;
+        else
+          uf.unite(first, t);
       }
   }
   return uf;
@@ -948,20 +1085,61 @@ void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_compon
       if (plan_.labels[f] && drop[uf.find(f)]) plan_.labels[f] = 0, ++stats_.dropped_seam;
     return;
   }
+  drop_rings(std::move(ref_vertices), 1);
+}
+
+void Planner::drop_rings(std::vector<uint32_t> ref_vertices, int rings) {
+  std::vector<uint8_t> in(R_.vertex_count(), 0);
+  for (uint32_t v : ref_vertices) in[v] = 1;
+  for (int ring = 1; ring < rings; ++ring) {
+    const size_t n = ref_vertices.size();
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t t : r_vt_.of(ref_vertices[i]))
+        for (uint32_t w : R_.triangles[t])
+          if (!in[w]) in[w] = 1, ref_vertices.push_back(w);
+  }
   for (uint32_t v : ref_vertices)
     for (uint32_t t : r_vt_.of(v))
       if (plan_.labels[t]) plan_.labels[t] = 0, ++stats_.dropped_seam;
+}
+
+// A place over the bound that comes back after its reuse was dropped is where the seam
+// crosses a stretch it cannot join within the bound (on tvmc-collision, snapped seam
+// triangles across the high curvature where the blobs merge: corners on the surface, middles
+// 1.6% of the diagonal off it); dropping one ring each round moves the seam one vertex along
+// and meets the same stretch again until the rounds run out. So a far vertex within
+// kRecurringEdges mean edge lengths of an earlier drop of the same plan loses twice as many
+// rings as that drop did (1, 2, 4, ... up to kMaxDropRings).
+constexpr double kRecurringEdges = 3.0;
+constexpr int kMaxDropRings = 16;
+
+void Planner::drop_far(std::span<const uint32_t> canonical) {
+  const double near2 = (kRecurringEdges * edge_length_) * (kRecurringEdges * edge_length_);
+  std::map<int, std::vector<uint32_t>> by_rings;
+  std::vector<FarDrop> now;
+  for (uint32_t c : canonical) {
+    const uint32_t v = layout_.vertices[c];
+    const Vec3& p = R_.positions[v];
+    int rings = 1;
+    for (const FarDrop& d : far_drops_)
+      if ((d.at - p).squaredNorm() <= near2)
+        rings = std::max(rings, std::min(2 * d.rings, kMaxDropRings));
+    by_rings[rings].push_back(v);
+    now.push_back({p, rings});
+  }
+  for (auto& [rings, vertices] : by_rings) drop_rings(std::move(vertices), rings);
+  far_drops_.insert(far_drops_.end(), now.begin(), now.end());
 }
 
 // Splits triangles (one component, ascending) into regions of about `target` triangles:
 // farthest-point seeds, then each vertex to its geodesically nearest seed (multi-source
 // Dijkstra over the edges), each triangle to its first corner's region.
 std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::Adjacency& nb,
-                                                 std::span<const uint32_t> tris,
-                                                 uint32_t target) {
+                                                 std::span<const uint32_t> tris, uint32_t target) {
   const size_t count = std::max<size_t>(1, (tris.size() + target / 2) / target);
   std::vector<uint32_t> vertices;
-  for (uint32_t f : tris) vertices.insert(vertices.end(), s.triangles[f].begin(), s.triangles[f].end());
+  for (uint32_t f : tris)
+    vertices.insert(vertices.end(), s.triangles[f].begin(), s.triangles[f].end());
   std::sort(vertices.begin(), vertices.end());
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
   if (count < 2 || vertices.empty()) return {std::vector<uint32_t>(tris.begin(), tris.end())};
@@ -977,7 +1155,7 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
       nearest[v] = std::min(nearest[v], (s.positions[v] - s.positions[far]).squaredNorm());
   }
   std::vector<uint32_t> region(s.vertex_count(), kNone);  // settled vertex -> its seed
-  using Item = std::tuple<double, uint32_t, uint32_t>;     // distance, vertex, region
+  using Item = std::tuple<double, uint32_t, uint32_t>;    // distance, vertex, region
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   for (uint32_t r = 0; r < seeds.size(); ++r) queue.emplace(0.0, seeds[r], r);
   while (!queue.empty()) {
@@ -1031,7 +1209,8 @@ std::vector<PatchInfo> Planner::component_patches() const {
   icp.max_source_points = 2000;
   for (auto& [root, tris] : components) {
     if (tris.size() < options_.min_component_triangles) continue;
-    auto fit = match::icp_align(match::local_patch(R_, tris).mesh, T_, match::RigidTransform(), icp);
+    auto fit =
+        match::icp_align(match::local_patch(R_, tris).mesh, T_, match::RigidTransform(), icp);
     if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
     if (fit->rms <= tol_ || tris.size() < 2 * kRegionTriangles) {
       add(std::move(tris), fit->transform);
@@ -1129,6 +1308,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
 StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
   const auto start = std::chrono::steady_clock::now();
   lowest_over_bound_ = std::numeric_limits<double>::infinity();
+  far_drops_.clear();
   if (patches_.empty()) {
     stats_.failure = "no patch to reuse";
     return std::optional<PredictedFrame>();
@@ -1183,16 +1363,16 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
       stats_.plan_seconds = seconds_since(start);
       return std::optional<PredictedFrame>();
     }
-    MC_ASSIGN_OR_RETURN(DecodedFrame decoded,
-                        decode_predicted_frame(bytes, ref_, settings_.quantization_bits,
-                                               uint64_t(1) << 28));
+    MC_ASSIGN_OR_RETURN(
+        DecodedFrame decoded,
+        decode_predicted_frame(bytes, ref_, settings_.quantization_bits, uint64_t(1) << 28));
     match::SamplingOptions sampling;
     sampling.samples = kCheckSamples;
     MC_ASSIGN_OR_RETURN(
         match::SurfaceDistance dist,
-        match::surface_distance(T_, match::surface_from_arrays(decoded.mesh.positions,
-                                                               decoded.mesh.triangles),
-                                diag_, sampling));
+        match::surface_distance(
+            T_, match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles), diag_,
+            sampling));
     // Seams must not add cracks or fold-overs: the decoded frame may have no more irregular
     // edges than the new frame has. Otherwise drop the reuse around them and plan again.
     const std::vector<uint32_t> irregular = irregular_edge_vertices(decoded.mesh.triangles);
@@ -1219,9 +1399,8 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     // the decoded frame on a grid of kSeamGrid intervals per side.
     const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
     MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
-    const double small_max =
-        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size()),
-                 largest_grid_distance(T_, d_finder, T_.triangle_count()));
+    const double small_max = std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size()),
+                                      largest_grid_distance(T_, d_finder, T_.triangle_count()));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);
@@ -1238,7 +1417,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
         }
         if (!far.empty()) {
           seam_failure_ = kOverBound;
-          drop_around(far, false);
+          drop_far(far);
           continue;
         }
       }
@@ -1259,9 +1438,10 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
 
 }  // namespace
 
-StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(
-    const DecodedFrame& reference, const Mesh& frame, const KeyframeSettings& settings,
-    uint64_t useful_below) {
+StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(const DecodedFrame& reference,
+                                                                  const Mesh& frame,
+                                                                  const KeyframeSettings& settings,
+                                                                  uint64_t useful_below) {
   stats_ = PredictorStats();
   if (reference.mesh.empty() || frame.empty()) {
     stats_.failure = "empty frame";
@@ -1282,8 +1462,9 @@ std::string MatcherPredictor::settings_json() const {
   j["max_error"] = options_.max_error;
   j["seeding"] = options_.match.seeding == match::Seeding::kIdentity ? "identity" : "descriptors";
   j["max_error_rel_match"] = options_.match.max_error_rel;
-  j["patches"] = !options_.matcher_reuse ? "components"
-                 : options_.component_reuse ? "auto" : "matcher";
+  j["patches"] = !options_.matcher_reuse    ? "components"
+                 : options_.component_reuse ? "auto"
+                                            : "matcher";
   return j.dump();
 }
 

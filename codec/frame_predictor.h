@@ -27,7 +27,10 @@
 //      whose planned frame would have an edge not met once each way, or a vertex with two
 //      fans, loses the reuse around the trouble and is planned again (max_seam_repairs times
 //      without spending a round);
-//   5. codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
+//   5. splits the seam triangles that lie more than 0.95x the bound off the new frame (corners
+//      on the surface, middles across high curvature) with new vertices on the new frame, at
+//      the middle of an edge that no reused triangle has, or at the centroid;
+//      codes remainder + strip as one Draco mesh whose strip vertices on the reused side are
 //      welded to reused vertices (so the decoded frame has no crack at the seam): by position
 //      (format 1.3: the strip vertices at the reused vertices' decoded positions, which the
 //      decoder's weld rule finds again) where a trial decode shows that the rule gives back
@@ -35,7 +38,8 @@
 //   6. decodes the plan and measures its Hausdorff distance to the new frame: above
 //      `max_error`, the residuals around the far places are rounded again, then the reuse
 //      around them is dropped and the frame planned again (a bounded number of rounds, the
-//      first ones dropping only around places above 0.95x the bound; a plan that failed
+//      first ones dropping only around places above 0.95x the bound, twice as many rings deep
+//      where a place comes back near an earlier drop; a plan that failed
 //      within 1.5x the bound is planned once more dropping above 0.7x from the start; then no
 //      prediction). A plan whose remainder alone grows as large as the keyframe (the encoder
 //      passes its size) stops there: the encoder would not use it.
@@ -91,6 +95,7 @@ struct PredictorStats {
   uint32_t matched_triangles = 0;    // reference triangles in matched patches
   uint32_t remainder_triangles = 0;  // new-frame triangles coded in the remainder
   uint32_t seam_triangles = 0;
+  uint32_t seam_splits = 0;          // new vertices splitting seam triangles off the surface
   uint32_t rounds = 0;
   double hausdorff_rel = 0.0;  // of the decoded predicted frame (when one was planned)
   double match_seconds = 0.0, plan_seconds = 0.0;

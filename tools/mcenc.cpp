@@ -197,6 +197,7 @@ Status run(const Options& o) {
                             {"dropped_seam", ps.dropped_seam},
                             {"remainder_triangles", ps.remainder_triangles},
                             {"seam_triangles", ps.seam_triangles},
+                            {"seam_splits", ps.seam_splits},
                             {"reused_triangles", ps.reused_triangles},
                             {"rounds", ps.rounds},
                             {"planned_hausdorff_rel", ps.hausdorff_rel},

@@ -1,8 +1,6 @@
 // Predicted frames end to end: the matcher-driven predictor in the encoder's closed loop, and
 // the decoder reproducing the encoder's reconstruction exactly, with closed seams, the error
 // bound, random access, persistent ids and corrupted predicted frames.
-#include "codec/frame_predictor.h"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -10,6 +8,7 @@
 #include <unordered_set>
 
 #include "codec/decoder.h"
+#include "codec/frame_predictor.h"
 #include "codec/keyframe_codec.h"
 #include "codec/mesh_io.h"
 #include "corpus/generator.h"
@@ -67,10 +66,10 @@ double hausdorff_rel(const Mesh& original, const Mesh& decoded) {
   match::SamplingOptions sampling;
   sampling.samples = 50000;
   sampling.seed = 7;
-  auto d = match::surface_distance(
-      match::surface_from_arrays(original.positions, original.triangles),
-      match::surface_from_arrays(decoded.positions, decoded.triangles),
-      bounding_box(original).diagonal(), sampling);
+  auto d =
+      match::surface_distance(match::surface_from_arrays(original.positions, original.triangles),
+                              match::surface_from_arrays(decoded.positions, decoded.triangles),
+                              bounding_box(original).diagonal(), sampling);
   EXPECT_TRUE(d.ok());
   return d->hausdorff / bounding_box(original).diagonal();
 }
@@ -261,8 +260,8 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
     auto bytes = serialize_predicted_frame(**plan, reference.mesh);
     ASSERT_TRUE(bytes.ok());
-    auto decoded = decode_predicted_frame(*bytes, reference, settings.quantization_bits,
-                                          uint64_t(1) << 28);
+    auto decoded =
+        decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
     ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
     EXPECT_GT(predictor.last_stats().seam_triangles, 0u) << "frame " << index;
     EXPECT_TRUE(test::every_edge_twice(decoded->mesh)) << "frame " << index;
@@ -274,6 +273,41 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
     EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error)
         << "frame " << index;
   }
+}
+
+// Seam refinement (frame_predictor.cpp, refine_seam): tvmc-collision frame 21 from a keyframe
+// of frame 20, just after the blobs merged. Its seam triangles span the merge's curvature
+// with corners on the surface and middles up to 1.6% of the diagonal off it; dropping reuse
+// there moved the seam one vertex along and the frame stayed over the bound (a keyframe).
+// Split with new vertices on the surface, it is a predicted frame within the bound, closed
+// and manifold.
+TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  auto previous = read_mesh(dir + "mesh_0020.obj");
+  auto frame = read_mesh(dir + "mesh_0021.obj");
+  ASSERT_TRUE(previous.ok() && frame.ok());
+  const KeyframeSettings settings;
+  auto key = encode_keyframe(*previous, settings);
+  ASSERT_TRUE(key.ok());
+  auto key_mesh = decode_keyframe(*key);
+  ASSERT_TRUE(key_mesh.ok());
+  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  MatcherPredictor predictor;
+  auto plan = predictor.predict(reference, *frame, settings, 0);
+  ASSERT_TRUE(plan.ok()) << plan.status().to_string();
+  ASSERT_TRUE(plan->has_value()) << predictor.last_stats().failure;
+  EXPECT_GT(predictor.last_stats().seam_splits, 0u);
+  auto bytes = serialize_predicted_frame(**plan, reference.mesh);
+  ASSERT_TRUE(bytes.ok());
+  auto decoded =
+      decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
+  ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
+  EXPECT_TRUE(test::every_edge_twice(decoded->mesh));
+  EXPECT_EQ(match::check_manifold(decoded->mesh.triangles, decoded->mesh.vertex_count())
+                .nonmanifold_vertices,
+            0u);
+  EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error);
 }
 
 // Rate-distortion residuals (PredictorOptions::residual_slack): a residual may be any integer
@@ -302,8 +336,8 @@ TEST(Predictor, ResidualSlackCostsFewerBitsWithinTheBound) {
     const PredictedFrame& f = **plan;
     auto bytes = serialize_predicted_frame(f, reference.mesh);
     EXPECT_TRUE(bytes.ok());
-    auto decoded = decode_predicted_frame(*bytes, reference, settings.quantization_bits,
-                                          uint64_t(1) << 28);
+    auto decoded =
+        decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
     EXPECT_TRUE(decoded.ok());
     if (!bytes.ok() || !decoded.ok()) return {};
     EXPECT_LE(hausdorff_rel(frames[4], decoded->mesh), po.max_error) << "slack " << slack;
@@ -312,8 +346,8 @@ TEST(Predictor, ResidualSlackCostsFewerBitsWithinTheBound) {
     const size_t n = reuse_layout(reference.mesh, f.labels).vertices.size();
     for (uint32_t i = 0; i < uint32_t(n); ++i)
       for (int c = 0; c < prediction.count(i); ++c)
-        r.at_prediction += f.residuals[prediction.first(i) + uint32_t(c)] ==
-                           prediction.predict(f.residuals, i, c);
+        r.at_prediction +=
+            f.residuals[prediction.first(i) + uint32_t(c)] == prediction.predict(f.residuals, i, c);
     return r;
   };
   const Result rounded = predict(0.5), slack = predict(PredictorOptions().residual_slack);
