@@ -65,6 +65,7 @@ std::string encoder_settings_json(const EncoderOptions& options) {
   j["cl"] = options.keyframe.compression_level;
   j["intra"] = options.intra || !options.predictor;
   j["gop"] = options.gop;
+  j["predicted_limit"] = options.predicted_limit;
   if (options.predictor) {
     const std::string extra = options.predictor->settings_json();
     if (!extra.empty()) j["predictor"] = nlohmann::json::parse(extra, nullptr, false);
@@ -76,6 +77,8 @@ StatusOr<Encoder> Encoder::create(fmt::ByteSink* sink, const EncoderOptions& opt
   MC_RETURN_IF_ERROR(validate(options.keyframe));
   if (options.frame_rate_den == 0) return invalid_argument("frame rate denominator is 0");
   if (options.gop == 0) return invalid_argument("--gop must be at least 1");
+  if (!(options.predicted_limit > 0.0 && options.predicted_limit <= 1.0))
+    return invalid_argument("--predicted-limit must lie in (0, 1]");
   auto writer = std::make_unique<fmt::ContainerWriter>(sink);
   fmt::SequenceHeader header;
   header.frame_rate_num = options.frame_rate_num;
@@ -120,7 +123,7 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   // A predictor that fails on this frame (messy input it cannot handle) costs the frame its
   // prediction, not the stream: the frame becomes a keyframe and the reason is reported.
   StatusOr<std::optional<PredictedFrame>> planned =
-      options_.predictor->predict(last_, frame, options_.keyframe, key.payload.size());
+      options_.predictor->predict(last_, frame, options_.keyframe, useful_below(key.payload));
   // A keyframe written after the predictor tried counts the trying in its encode time.
   const double keyframe_seconds = key.encode_seconds;
   key.encode_seconds += seconds_since(start);
@@ -134,7 +137,7 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   pred.encode_seconds = seconds_since(start) + keyframe_seconds;
   key.predicted_bytes = pred.payload.size();
   key.remainder_bytes = plan->remainder.size();
-  if (pred.payload.size() >= key.payload.size()) {
+  if (pred.payload.size() >= useful_below(key.payload)) {
     key.keyframe_reason = "smaller";
     return write(frame, key, draco_bytes, stats);
   }

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -44,6 +45,11 @@ struct EncoderOptions {
   KeyframeSettings keyframe;  // --qp, --cl
   bool intra = false;         // --intra: every frame a keyframe
   uint32_t gop = 30;          // --gop: longest keyframe interval (frames per group)
+  // --predicted-limit: a predicted frame is written only when its payload is smaller than
+  // this fraction of the frame's own keyframe, in (0, 1]. Below 1 because a predicted frame
+  // has a larger error than its keyframe and its successors inherit the reference: at equal
+  // error a barely smaller predicted frame is a loss (spec/MATCHING.md "Keyframe margin").
+  double predicted_limit = 0.6;
   FramePredictor* predictor = nullptr;  // none (or intra): keyframes only; must outlive it
   uint32_t frame_rate_num = 0, frame_rate_den = 1;  // 0 = unknown
   std::string metadata_json;  // optional UTF-8 JSON stored in the metadata chunk
@@ -91,6 +97,10 @@ class Encoder {
  private:
   struct Candidate;  // one coded form of a frame
   Status write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes, FrameStats* stats);
+  // The payload size from which a predicted frame is not written (predicted_limit x keyframe).
+  uint64_t useful_below(const std::vector<uint8_t>& keyframe) const {
+    return uint64_t(std::ceil(options_.predicted_limit * double(keyframe.size())));
+  }
 
   Encoder(fmt::ByteSink* sink, std::unique_ptr<fmt::ContainerWriter> writer,
           EncoderOptions options)

@@ -270,7 +270,8 @@ constexpr double kBroadRetryFactor = 1.5;
 constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error";
 // (Not the whole payload, which also shrinks as the residuals of dropped reuse go. Either rule
 // costs tvmc-collision frame 42, whose plan ends at 0.82x the keyframe after 26 rounds.)
-constexpr const char* kNotSmaller = "the remainder alone grew as large as the keyframe";
+constexpr const char* kNotSmaller =
+    "the remainder alone grew as large as a predicted frame may be (--predicted-limit)";
 constexpr double kSampledMargin = 0.99;
 
 Status Planner::prepare() {

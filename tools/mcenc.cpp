@@ -31,6 +31,7 @@ struct Options {
   int cl = 7;
   bool intra = false;
   uint32_t gop = 30;
+  double predicted_limit = EncoderOptions().predicted_limit;
   double max_error = PredictorOptions().max_error;
   double residual_slack = PredictorOptions().residual_slack;
   std::string seeding = "identity";
@@ -117,6 +118,7 @@ Status run(const Options& o) {
   eo.keyframe = {o.qp, o.cl};
   eo.intra = o.intra;
   eo.gop = o.gop;
+  eo.predicted_limit = o.predicted_limit;
   if (!(o.max_error > 0.0)) return invalid_argument("--max-error must be positive");
   PredictorOptions po;
   po.max_error = o.max_error;
@@ -273,6 +275,10 @@ int main(int argc, char** argv) {
   app.add_option("--cl", o.cl, "Draco compression level (0-10)")->capture_default_str();
   app.add_flag("--intra", o.intra, "code every frame as a keyframe");
   app.add_option("--gop", o.gop, "longest keyframe interval in frames (>= 1)")
+      ->capture_default_str();
+  app.add_option("--predicted-limit", o.predicted_limit,
+                 "write a predicted frame only when it is smaller than this fraction of its "
+                 "keyframe (0-1]")
       ->capture_default_str();
   app.add_option("--max-error", o.max_error,
                  "largest error of reused geometry, relative to the bounding-box diagonal")

@@ -1,10 +1,10 @@
 // Encoder + decoder round trips through the .mcs container: counts, quantization bound,
 // determinism, random access, empty frames, bad input, and every truncated stream.
-#include "codec/decoder.h"
 #include "codec/encoder.h"
 
 #include <gtest/gtest.h>
 
+#include "codec/decoder.h"
 #include "format/byte_io.h"
 #include "tests/codec/codec_test_util.h"
 
@@ -85,8 +85,8 @@ TEST(Encoder, StatsReportFrameAndDracoBytes) {
     auto draco = encode_keyframe(f, {});
     ASSERT_TRUE(draco.ok());
     EXPECT_EQ(stats.draco_bytes, draco->size());
-    EXPECT_GT(stats.bytes, stats.draco_bytes);        // chunk header + CRC
-    EXPECT_LT(stats.bytes, stats.draco_bytes + 32);   // ... and not much more
+    EXPECT_GT(stats.bytes, stats.draco_bytes);       // chunk header + CRC
+    EXPECT_LT(stats.bytes, stats.draco_bytes + 32);  // ... and not much more
     EXPECT_EQ(stats.vertices, f.vertex_count());
     frame_bytes += stats.bytes;
   }
@@ -118,6 +118,11 @@ TEST(Encoder, RejectsNonFinitePositionsAndBadSettings) {
   EncoderOptions options;
   options.keyframe.quantization_bits = 31;
   EXPECT_EQ(Encoder::create(&sink, options).status().code(), StatusCode::kInvalidArgument);
+  for (double limit : {0.0, -0.5, 1.5, double(std::nanf(""))}) {
+    EncoderOptions o;
+    o.predicted_limit = limit;
+    EXPECT_EQ(Encoder::create(&sink, o).status().code(), StatusCode::kInvalidArgument) << limit;
+  }
 }
 
 TEST(Decoder, EveryTruncatedStreamFailsCleanly) {

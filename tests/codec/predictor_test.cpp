@@ -39,12 +39,14 @@ struct Encoded {
   std::vector<DecodedFrame> reconstructions;  // the encoder's
 };
 
-Encoded encode(const std::vector<Mesh>& frames, double max_error) {
+Encoded encode(const std::vector<Mesh>& frames, double max_error,
+               double predicted_limit = EncoderOptions().predicted_limit) {
   PredictorOptions po;
   po.max_error = max_error;
   MatcherPredictor predictor(po);
   EncoderOptions eo;
   eo.predictor = &predictor;
+  eo.predicted_limit = predicted_limit;
   fmt::MemorySink sink;
   auto encoder = Encoder::create(&sink, eo);
   EXPECT_TRUE(encoder.ok());
@@ -230,6 +232,23 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
   for (size_t i = 0; i < frames.size(); ++i)
     EXPECT_LE(hausdorff_rel(frames[i], e.reconstructions[i].mesh), PredictorOptions().max_error)
         << "frame " << i;
+}
+
+// --predicted-limit: a predicted frame is written only below that fraction of its keyframe.
+// The static frames' predicted forms are 5-10% of their keyframes: at 0.6 they are predicted,
+// at 0.02 every frame is a keyframe, and the report says the predicted form was too large.
+TEST(Predictor, PredictedFramesAboveTheLimitBecomeKeyframes) {
+  const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kStatic, 3);
+  const Encoded loose = encode(frames, PredictorOptions().max_error, 0.6);
+  const Encoded strict = encode(frames, PredictorOptions().max_error, 0.02);
+  for (size_t i = 1; i < frames.size(); ++i) {
+    EXPECT_EQ(loose.stats[i].type, fmt::FrameType::kPredicted) << "frame " << i;
+    EXPECT_EQ(strict.stats[i].type, fmt::FrameType::kKeyframe) << "frame " << i;
+    EXPECT_TRUE(strict.stats[i].keyframe_reason == "smaller" ||
+                strict.stats[i].keyframe_reason == "no reuse")
+        << strict.stats[i].keyframe_reason;
+  }
+  EXPECT_LT(loose.bytes.size(), strict.bytes.size());
 }
 
 // tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
