@@ -271,7 +271,8 @@ constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error
 // (Not the whole payload, which also shrinks as the residuals of dropped reuse go. Either rule
 // costs tvmc-collision frame 42, whose plan ends at 0.82x the keyframe after 26 rounds.)
 constexpr const char* kNotSmaller =
-    "the remainder alone grew as large as a predicted frame may be (--predicted-limit)";
+    "the remainder alone grew as large as a predicted frame may be (--predicted-limit x the "
+    "keyframe)";
 constexpr double kSampledMargin = 0.99;
 
 Status Planner::prepare() {
