@@ -464,8 +464,10 @@ Status nearest_candidates(const Mesh& reused, std::span<const uint32_t> candidat
   // marks the 27 cells around its own, so that a point whose cell is unmarked (most points of
   // a remainder lie far from its seam) is skipped after one test; and the occupied cells, so
   // that the other points look up only those of their 27 cells that may hold a candidate.
+  // A filter only skips work, so its size is capped (8 MB each): past that, more points look
+  // further, with the same result.
   size_t filter_bits = 64;
-  while (filter_bits < 8 * 27 * grid.size()) filter_bits *= 2;
+  while (filter_bits < 8 * 27 * grid.size() && filter_bits < (size_t(1) << 26)) filter_bits *= 2;
   std::vector<uint64_t> near(filter_bits / 64, 0), occupied(filter_bits / 64, 0);
   auto filter_bit = [&](const WeldCell& c) { return size_t(hash(c) >> 7) & (filter_bits - 1); };
   auto set = [](std::vector<uint64_t>& bits, size_t bit) {
