@@ -251,6 +251,52 @@ TEST(Predictor, PredictedFramesAboveTheLimitBecomeKeyframes) {
   EXPECT_LT(loose.bytes.size(), strict.bytes.size());
 }
 
+// tvmc-collision frame `index` predicted from a keyframe of frame index - 1, and decoded.
+struct TvmcPrediction {
+  Mesh frame;
+  DecodedFrame decoded;
+  PredictorStats stats;
+};
+
+void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out) {
+  char name[32];
+  std::snprintf(name, sizeof name, "mesh_%04d.obj", index - 1);
+  auto previous = read_mesh(dir + name);
+  std::snprintf(name, sizeof name, "mesh_%04d.obj", index);
+  auto frame = read_mesh(dir + name);
+  ASSERT_TRUE(previous.ok() && frame.ok());
+  const KeyframeSettings settings;
+  auto key = encode_keyframe(*previous, settings);
+  ASSERT_TRUE(key.ok());
+  auto key_mesh = decode_keyframe(*key);
+  ASSERT_TRUE(key_mesh.ok());
+  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  MatcherPredictor predictor;
+  auto plan = predictor.predict(reference, *frame, settings, 0);
+  ASSERT_TRUE(plan.ok()) << plan.status().to_string();
+  ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
+  auto bytes = serialize_predicted_frame(**plan, reference.mesh);
+  ASSERT_TRUE(bytes.ok());
+  auto decoded =
+      decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
+  ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
+  out->frame = std::move(*frame);
+  out->decoded = std::move(*decoded);
+  out->stats = predictor.last_stats();
+}
+
+// The decoded frame is as closed and manifold as the (closed, manifold) input, within the bound.
+void expect_closed_within_bound(const TvmcPrediction& p, int index) {
+  EXPECT_TRUE(test::every_edge_twice(p.decoded.mesh)) << "frame " << index;
+  // One fan per vertex, by the matcher's own manifold analysis (independent of the seam's).
+  EXPECT_EQ(match::check_manifold(p.decoded.mesh.triangles, p.decoded.mesh.vertex_count())
+                .nonmanifold_vertices,
+            0u)
+      << "frame " << index;
+  EXPECT_LE(hausdorff_rel(p.frame, p.decoded.mesh), PredictorOptions().max_error)
+      << "frame " << index;
+}
+
 // tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
 // seams used to fail from a keyframe reference ("the seam left irregular edges": remainder
 // edges snapped onto both ends of a one-triangle neck of the reused region, or onto a reused
@@ -261,36 +307,10 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   for (int index : {26, 57}) {
-    char name[32];
-    std::snprintf(name, sizeof name, "mesh_%04d.obj", index - 1);
-    auto previous = read_mesh(dir + name);
-    std::snprintf(name, sizeof name, "mesh_%04d.obj", index);
-    auto frame = read_mesh(dir + name);
-    ASSERT_TRUE(previous.ok() && frame.ok());
-    const KeyframeSettings settings;
-    auto key = encode_keyframe(*previous, settings);
-    ASSERT_TRUE(key.ok());
-    auto key_mesh = decode_keyframe(*key);
-    ASSERT_TRUE(key_mesh.ok());
-    const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
-    MatcherPredictor predictor;
-    auto plan = predictor.predict(reference, *frame, settings, 0);
-    ASSERT_TRUE(plan.ok()) << plan.status().to_string();
-    ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
-    auto bytes = serialize_predicted_frame(**plan, reference.mesh);
-    ASSERT_TRUE(bytes.ok());
-    auto decoded =
-        decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
-    ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
-    EXPECT_GT(predictor.last_stats().seam_triangles, 0u) << "frame " << index;
-    EXPECT_TRUE(test::every_edge_twice(decoded->mesh)) << "frame " << index;
-    // One fan per vertex, by the matcher's own manifold analysis (independent of the seam's).
-    EXPECT_EQ(match::check_manifold(decoded->mesh.triangles, decoded->mesh.vertex_count())
-                  .nonmanifold_vertices,
-              0u)
-        << "frame " << index;
-    EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error)
-        << "frame " << index;
+    TvmcPrediction p;
+    ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, index, &p));
+    EXPECT_GT(p.stats.seam_triangles, 0u) << "frame " << index;
+    expect_closed_within_bound(p, index);
   }
 }
 
@@ -303,30 +323,10 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
 TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
-  auto previous = read_mesh(dir + "mesh_0020.obj");
-  auto frame = read_mesh(dir + "mesh_0021.obj");
-  ASSERT_TRUE(previous.ok() && frame.ok());
-  const KeyframeSettings settings;
-  auto key = encode_keyframe(*previous, settings);
-  ASSERT_TRUE(key.ok());
-  auto key_mesh = decode_keyframe(*key);
-  ASSERT_TRUE(key_mesh.ok());
-  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
-  MatcherPredictor predictor;
-  auto plan = predictor.predict(reference, *frame, settings, 0);
-  ASSERT_TRUE(plan.ok()) << plan.status().to_string();
-  ASSERT_TRUE(plan->has_value()) << predictor.last_stats().failure;
-  EXPECT_GT(predictor.last_stats().seam_splits, 0u);
-  auto bytes = serialize_predicted_frame(**plan, reference.mesh);
-  ASSERT_TRUE(bytes.ok());
-  auto decoded =
-      decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
-  ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
-  EXPECT_TRUE(test::every_edge_twice(decoded->mesh));
-  EXPECT_EQ(match::check_manifold(decoded->mesh.triangles, decoded->mesh.vertex_count())
-                .nonmanifold_vertices,
-            0u);
-  EXPECT_LE(hausdorff_rel(*frame, decoded->mesh), PredictorOptions().max_error);
+  TvmcPrediction p;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &p));
+  EXPECT_GT(p.stats.seam_splits, 0u);
+  expect_closed_within_bound(p, 21);
 }
 
 // Rate-distortion residuals (PredictorOptions::residual_slack): a residual may be any integer
