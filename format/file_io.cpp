@@ -1,17 +1,81 @@
 #include "format/file_io.h"
 
-#include <atomic>
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <new>
+
 namespace mc::fmt {
+
+struct RemoveOnSignal::Node {
+  std::atomic<bool> live{true};
+  Node* next = nullptr;
+  char path[1];  // allocated to hold the whole path
+};
+
 namespace {
 
 std::string errno_text() { return std::strerror(errno); }
 
+// The paths a signal handler removes: a list that grows only at its head, whose nodes are
+// never freed, so a handler may walk it at any moment. A node's path does not change; `live`
+// says whether it is still to be removed. Nodes are made only after the handlers are
+// installed, one per path registered (a tool's outputs: a few bytes each).
+std::atomic<bool> g_handlers_installed{false};
+std::atomic<RemoveOnSignal::Node*> g_cleanup_head{nullptr};
+
+extern "C" void remove_paths_and_reraise(int signal_number) {
+  for (RemoveOnSignal::Node* n = g_cleanup_head.load(); n; n = n->next)
+    if (n->live.load() && ::unlink(n->path) != 0) ::rmdir(n->path);
+  ::signal(signal_number, SIG_DFL);
+  ::raise(signal_number);
+}
+
 }  // namespace
+
+RemoveOnSignal::RemoveOnSignal(const std::string& path) {
+  if (!g_handlers_installed.load()) return;
+  void* memory = std::malloc(sizeof(Node) + path.size());
+  if (!memory) return;  // not tracked: still removed by its owner, only not on a signal
+  node_ = new (memory) Node;
+  std::memcpy(node_->path, path.c_str(), path.size() + 1);
+  node_->next = g_cleanup_head.load();
+  while (!g_cleanup_head.compare_exchange_weak(node_->next, node_)) {
+  }
+}
+
+RemoveOnSignal& RemoveOnSignal::operator=(RemoveOnSignal&& other) noexcept {
+  if (this != &other) {
+    release();
+    node_ = other.node_;
+    other.node_ = nullptr;
+  }
+  return *this;
+}
+
+void RemoveOnSignal::release() {
+  if (node_) node_->live.store(false);
+  node_ = nullptr;
+}
+
+void remove_temporary_files_on_signals() {
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction current {};
+    if (::sigaction(signal_number, nullptr, &current) != 0) continue;
+    if (current.sa_handler == SIG_IGN) continue;  // e.g. SIGHUP under nohup
+    struct sigaction action {};
+    action.sa_handler = remove_paths_and_reraise;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    ::sigaction(signal_number, &action, nullptr);
+  }
+  g_handlers_installed.store(true);
+}
 
 StatusOr<std::vector<uint8_t>> read_file(const std::string& path, uint64_t max_bytes) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -56,6 +120,7 @@ AtomicFile::AtomicFile(AtomicFile&& other) noexcept
     : file_(other.file_),
       path_(std::move(other.path_)),
       temp_path_(std::move(other.temp_path_)),
+      temp_on_signal_(std::move(other.temp_on_signal_)),
       size_(other.size_) {
   other.file_ = nullptr;
 }
@@ -66,6 +131,7 @@ AtomicFile& AtomicFile::operator=(AtomicFile&& other) noexcept {
     file_ = other.file_;
     path_ = std::move(other.path_);
     temp_path_ = std::move(other.temp_path_);
+    temp_on_signal_ = std::move(other.temp_on_signal_);
     size_ = other.size_;
     other.file_ = nullptr;
   }
@@ -79,6 +145,7 @@ void AtomicFile::discard() {
   std::fclose(file_);
   file_ = nullptr;
   std::remove(temp_path_.c_str());
+  temp_on_signal_.release();
 }
 
 Status AtomicFile::write(const void* data, size_t size) {
@@ -105,14 +172,14 @@ Status AtomicFile::commit() {
   file_ = nullptr;
   if (!flushed || !closed) {
     std::remove(temp_path_.c_str());
+    temp_on_signal_.release();
     return io_error(path_ + ": write failed: " + errno_text());
   }
   std::error_code ec;
   std::filesystem::rename(temp_path_, path_, ec);
-  if (ec) {
-    std::remove(temp_path_.c_str());
-    return io_error(path_ + ": cannot rename into place: " + ec.message());
-  }
+  if (ec) std::remove(temp_path_.c_str());
+  temp_on_signal_.release();
+  if (ec) return io_error(path_ + ": cannot rename into place: " + ec.message());
   return Status();
 }
 

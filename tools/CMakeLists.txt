@@ -1,6 +1,6 @@
 # tools/: command-line front ends. They turn flags into library calls and exit codes.
 add_library(mc_tool_common STATIC tool_common.cpp)
-target_link_libraries(mc_tool_common PUBLIC mc_base CLI11::CLI11 PRIVATE mc_warnings)
+target_link_libraries(mc_tool_common PUBLIC mc_base CLI11::CLI11 PRIVATE mc_format mc_warnings)
 target_include_directories(mc_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
 
 # codec tools: begin

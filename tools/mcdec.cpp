@@ -12,6 +12,7 @@
 
 #include "codec/decoder.h"
 #include "codec/mesh_io.h"
+#include "format/file_io.h"
 #include "tools/tool_common.h"
 
 namespace mc::tools {
@@ -152,6 +153,9 @@ Status run(const Options& o) {
   const fs::path staging = fs::path(o.output_dir) / (".mcdec-" + std::to_string(::getpid()));
   fs::create_directories(staging, ec);
   if (ec) return io_error(staging.string() + ": cannot create: " + ec.message());
+  // Ctrl-C removes the frames written so far and the staging folder (newest first).
+  std::vector<fmt::RemoveOnSignal> staged;
+  staged.emplace_back(staging.string());
 
   Previous previous;
   Progress progress(kTool, range.last - range.first + 1);
@@ -162,6 +166,7 @@ Status run(const Options& o) {
       fs::remove_all(staging, ec);
       return s.with_context(o.input);
     }
+    staged.emplace_back(path.string());
     progress.update(i - range.first + 1);
   }
   MC_RETURN_IF_ERROR(publish(staging, o.output_dir));

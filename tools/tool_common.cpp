@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "format/file_io.h"
+
 namespace mc::tools {
 
 int report_failure(const char* tool, const Status& status) {
@@ -25,6 +27,7 @@ int run_tool(const char* tool, CLI::App& app, int argc, char** argv,
              const std::function<Status()>& run) {
   const int parsed = parse_command_line(app, argc, argv);
   if (parsed >= 0) return parsed;
+  fmt::remove_temporary_files_on_signals();  // Ctrl-C leaves no "<output>.tmp-*" behind
   const Status status = run();
   return status.ok() ? 0 : report_failure(tool, status);
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 
 namespace mc::fmt {
@@ -44,6 +46,34 @@ TEST(AtomicFile, UncommittedFileLeavesNothing) {
   }
   EXPECT_FALSE(fs::exists(path));
   EXPECT_EQ(count_files(d), 0u);
+  fs::remove_all(d);
+}
+
+// A run stopped by Ctrl-C or kill leaves neither the output nor its temporary file, nor the
+// files it registered, and still ends by the signal (so a shell sees an interrupted command,
+// not a success).
+TEST(AtomicFileDeathTest, SignalRemovesTemporaryFiles) {
+  const fs::path d = temp_dir();
+  const std::string path = (d / "interrupted.mcs").string();
+  for (const int signal_number : {SIGINT, SIGTERM}) {
+    EXPECT_EXIT(
+        {
+          remove_temporary_files_on_signals();
+          auto first = AtomicFile::create(path);
+          auto second = AtomicFile::create(path + ".json");
+          if (!first.ok() || !second.ok() || !first->write("partial", 7).ok()) std::_Exit(3);
+          // A staging folder and a finished file in it (mcdec's frames before they move).
+          const fs::path staging = d / ".staging";
+          fs::create_directories(staging);
+          RemoveOnSignal staging_on_signal(staging.string());
+          if (!write_file_atomic((staging / "frame_0.ply").string(), "ply\n").ok()) std::_Exit(5);
+          RemoveOnSignal frame_on_signal((staging / "frame_0.ply").string());
+          std::raise(signal_number);
+          std::_Exit(4);  // not reached: the handler ends the process by the signal
+        },
+        ::testing::KilledBySignal(signal_number), "");
+    EXPECT_EQ(count_files(d), 0u) << "signal " << signal_number;
+  }
   fs::remove_all(d);
 }
 
