@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec/decoder.h"
+#include "codec/keyframe_codec.h"
 #include "codec/mesh_io.h"
 #include "format/file_io.h"
 #include "tools/tool_common.h"
@@ -117,10 +118,20 @@ Status write_frame(Decoder& decoder, uint32_t index, const Options& o, const fs:
   const VertexExtras* ex = (o.ids || o.velocities) ? &extras : nullptr;
   if (o.format == "obj") return write_obj(path.string(), out);
   if (o.format == "ply") return write_ply(path.string(), out, ex);
-  if (o.draco && !predicted && !out.empty()) {
+  if (o.draco && !out.empty() && !predicted) {
     MC_ASSIGN_OR_RETURN(std::vector<uint8_t> payload, decoder.frame_payload(index));
     return write_glb_draco(path.string(), payload, uint32_t(out.vertex_count()),
                            uint32_t(out.triangle_count()), bounding_box(out));
+  }
+  if (o.draco && !out.empty()) {
+    // Draco-coded at the stream's qp and cl (one more rounding, to that grid over the frame's
+    // own box); a stream stored without quantization (qp 0) is coded at 30 bits.
+    const int qp = decoder.header().quantization_bits;
+    const KeyframeSettings settings{qp ? qp : 30, decoder.header().compression_level};
+    MC_ASSIGN_OR_RETURN(const std::vector<uint8_t> payload, encode_keyframe(out, settings));
+    MC_ASSIGN_OR_RETURN(const Mesh coded, decode_keyframe(payload));  // its exact box
+    return write_glb_draco(path.string(), payload, uint32_t(coded.vertex_count()),
+                           uint32_t(coded.triangle_count()), bounding_box(coded));
   }
   return write_glb(path.string(), out, ex);
 }

@@ -74,8 +74,7 @@ TEST_F(ToolsTest, EncodeReportInfoDecode) {
 }
 
 TEST_F(ToolsTest, DracoGlbCarriesTheKeyframePayload) {
-  // Keyframes only: a predicted frame has no Draco payload to carry (mcdec writes it as a
-  // plain GLB).
+  // Keyframes: the stream's Draco payload is carried unchanged.
   ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --intra"), 0);
   ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("glb") +
                 " --format glb --draco --frames 2"),
@@ -93,6 +92,41 @@ TEST_F(ToolsTest, DracoGlbCarriesTheKeyframePayload) {
   auto info = fmt::read_file(path("a.mcs"));
   ASSERT_TRUE(info.ok());
   EXPECT_LT(fs::file_size(path("glb/frame_0002.glb")), 2 * info->size() / 10);
+}
+
+TEST_F(ToolsTest, DracoGlbCodesPredictedFramesAtTheStreamsQp) {
+  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --report " +
+                path("r.json")),
+            0);
+  std::ifstream in(path("r.json"));
+  const nlohmann::json report = nlohmann::json::parse(in);
+  ASSERT_EQ(report["frames"][3]["type"], "predicted");
+  ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("glb") +
+                " --format glb --draco --frames 3"),
+            0);
+  ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("ply") +
+                " --format ply --frames 3"),
+            0);
+  auto bytes = fmt::read_file(path("glb/frame_0003.glb"));
+  ASSERT_TRUE(bytes.ok());
+  EXPECT_NE(std::string(bytes->begin(), bytes->end()).find("KHR_draco_mesh_compression"),
+            std::string::npos);
+  auto glb = read_mesh(path("glb/frame_0003.glb"));
+  auto ply = read_mesh(path("ply/frame_0003.ply"));
+  ASSERT_TRUE(glb.ok()) << glb.status().to_string();
+  ASSERT_TRUE(ply.ok());
+  EXPECT_EQ(glb->vertex_count(), ply->vertex_count());
+  EXPECT_EQ(glb->triangle_count(), ply->triangle_count());
+  // One more rounding at qp 11 over the frame's box: corners move by at most half a step.
+  const Box3f a = bounding_box(*glb), b = bounding_box(*ply);
+  float longest = 0;
+  for (int c = 0; c < 3; ++c) longest = std::max(longest, b.max[c] - b.min[c]);
+  const float step = longest / float((1 << 11) - 1);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_LE(std::abs(a.min[c] - b.min[c]), step) << c;
+    EXPECT_LE(std::abs(a.max[c] - b.max[c]), step) << c;
+  }
+  EXPECT_LT(bytes->size(), fs::file_size(path("ply/frame_0003.ply")) / 3);
 }
 
 TEST_F(ToolsTest, UsageErrorsExitOne) {
