@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <queue>
@@ -15,6 +16,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "base/parallel.h"
 #include "codec/keyframe_codec.h"
 #include "codec/seam_zipper.h"
 #include "matcher/closest_point.h"
@@ -82,16 +84,37 @@ double triangle_distance(const Vec3& a, const Vec3& b, const Vec3& c,
 // spans the gap between two boundaries): they are checked on a finer grid than the others.
 constexpr int kGrid = 2, kSeamGrid = 8;
 
+// The closest point to each of `points`, found in parallel (each into its own slot).
+std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestPointFinder& finder,
+                                                           std::span<const Vec3> points,
+                                                           int threads) {
+  std::vector<match::ClosestPointFinder::Hit> hits(points.size());
+  parallel_ranges(points.size(), threads, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) hits[i] = finder.closest(points[i]);
+  });
+  return hits;
+}
+
+// In parallel over the triangles; a maximum, so the same on any number of threads.
 double largest_grid_distance(const Surface& from, const match::ClosestPointFinder& to,
-                             size_t first_seam) {
-  double out = 0.0;
-  for (size_t f = 0; f < from.triangle_count(); ++f) {
-    const match::Tri& t = from.triangles[f];
-    out = std::max(
-        out, triangle_distance(from.positions[t[0]], from.positions[t[1]], from.positions[t[2]], to,
-                               f < first_seam ? kGrid : kSeamGrid));
-  }
-  return out;
+                             size_t first_seam, int threads) {
+  double largest = 0.0;
+  std::mutex largest_mutex;
+  parallel_ranges(
+      from.triangle_count(), threads,
+      [&](size_t begin, size_t end) {
+        double out = 0.0;
+        for (size_t f = begin; f < end; ++f) {
+          const match::Tri& t = from.triangles[f];
+          out = std::max(
+              out, triangle_distance(from.positions[t[0]], from.positions[t[1]],
+                                     from.positions[t[2]], to, f < first_seam ? kGrid : kSeamGrid));
+        }
+        const std::lock_guard<std::mutex> lock(largest_mutex);
+        largest = std::max(largest, out);
+      },
+      256);
+  return largest;
 }
 
 // Splits the triangles in `tris` (all incident to vertex v) into fans connected through edges
@@ -597,8 +620,29 @@ Status Planner::fit_offsets(int iterations) {
     if (!finder.ok()) return Status();  // nothing of positive area to fit
     rows.clear();
     std::vector<uint32_t> hot;  // reused vertices where the surfaces are too far apart
-    auto against_reused = [&](const Vec3& p) {
-      const auto hit = finder->closest(p);
+    // The closest points first, in parallel; the rows are then made in a fixed order.
+    std::vector<Vec3> t_points;
+    for (uint32_t t = 0; t < T_.vertex_count(); ++t)
+      if (!t_irregular_[t]) t_points.push_back(T_.positions[t]);
+    for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+      const match::Tri& t = T_.triangles[f];
+      if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
+      t_points.push_back((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+    }
+    std::vector<Vec3> a_points;
+    for (uint32_t i = 0; i < n; ++i)
+      if (!vector_coded[i]) a_points.push_back(A.positions[i]);
+    for (uint32_t f = 0; f < A.triangle_count(); ++f) {
+      const match::Tri& t = A.triangles[f];
+      if (vector_coded[t[0]] || vector_coded[t[1]] || vector_coded[t[2]]) continue;
+      a_points.push_back((A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0);
+    }
+    const int threads = thread_count(options_.match.threads);
+    const std::vector<match::ClosestPointFinder::Hit> t_hits =
+        closest_points(*finder, t_points, threads);
+    const std::vector<match::ClosestPointFinder::Hit> a_hits =
+        closest_points(*t_finder_, a_points, threads);
+    auto against_reused = [&](const Vec3& p, const match::ClosestPointFinder::Hit& hit) {
       if (hit.distance > 3.0 * kCoverFactor * tol_) return;  // not over the reused region
       const match::Tri& tri = A.triangles[hit.triangle];
       const Vec3 nt = A.triangle_cross(hit.triangle).normalized();
@@ -610,16 +654,11 @@ Status Planner::fit_offsets(int iterations) {
       if (std::abs(row.r) > trigger) hot.insert(hot.end(), tri.begin(), tri.end());
       rows.push_back(row);
     };
-    for (uint32_t t = 0; t < T_.vertex_count(); ++t)
-      if (!t_irregular_[t]) against_reused(T_.positions[t]);
-    for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
-      const match::Tri& t = T_.triangles[f];
-      if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
-      against_reused((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
-    }
+    for (size_t k = 0; k < t_points.size(); ++k) against_reused(t_points[k], t_hits[k]);
+    size_t next_hit = 0;
     for (uint32_t i = 0; i < n; ++i) {
       if (vector_coded[i]) continue;
-      const auto hit = t_finder_->closest(A.positions[i]);
+      const auto& hit = a_hits[next_hit++];
       const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
       Row row{{i, i, i}, {dir[i].dot(nt), 0.0, 0.0}, (hit.point - A.positions[i]).dot(nt)};
       if (std::abs(row.r) > trigger) hot.push_back(i);
@@ -628,8 +667,8 @@ Status Planner::fit_offsets(int iterations) {
     for (uint32_t f = 0; f < A.triangle_count(); ++f) {
       const match::Tri& t = A.triangles[f];
       if (vector_coded[t[0]] || vector_coded[t[1]] || vector_coded[t[2]]) continue;
-      const Vec3 c = (A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0;
-      const auto hit = t_finder_->closest(c);
+      const Vec3& c = a_points[next_hit];
+      const auto& hit = a_hits[next_hit++];
       const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
       Row row{t, {}, (hit.point - c).dot(nt)};
       for (int k = 0; k < 3; ++k) row.j[size_t(k)] = dir[t[size_t(k)]].dot(nt) / 3.0;
@@ -1401,8 +1440,10 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     // the decoded frame on a grid of kSeamGrid intervals per side.
     const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
     MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
-    const double small_max = std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size()),
-                                      largest_grid_distance(T_, d_finder, T_.triangle_count()));
+    const int threads = thread_count(options_.match.threads);
+    const double small_max =
+        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads),
+                 largest_grid_distance(T_, d_finder, T_.triangle_count(), threads));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);

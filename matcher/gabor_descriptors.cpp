@@ -7,35 +7,12 @@
 #include <string>
 #include <thread>
 
+#include "base/parallel.h"
+
 namespace mc::match {
 namespace {
 
 using Complex = std::complex<float>;
-
-// Runs fn(begin, end) over [0, n) split into `threads` contiguous ranges. Every index is
-// written by exactly one range, so results do not depend on the thread count.
-template <typename Fn>
-void parallel_ranges(size_t n, int threads, Fn&& fn) {
-  const size_t parts = size_t(std::clamp(threads, 1, 64));
-  if (parts == 1 || n < 2048) {
-    fn(size_t(0), n);
-    return;
-  }
-  const size_t chunk = (n + parts - 1) / parts;
-  std::vector<std::pair<size_t, size_t>> here{{0, std::min(n, chunk)}};
-  std::vector<std::thread> pool;
-  for (size_t p = 1; p < parts; ++p) {
-    const size_t b = std::min(n, p * chunk), e = std::min(n, (p + 1) * chunk);
-    if (b >= e) continue;
-    try {
-      pool.emplace_back([&fn, b, e] { fn(b, e); });
-    } catch (...) {  // no thread available: run this range here
-      here.emplace_back(b, e);
-    }
-  }
-  for (const auto& [b, e] : here) fn(b, e);
-  for (std::thread& t : pool) t.join();
-}
 
 Status validate(const VoxelGrid& g, const GaborOptions& o) {
   if (o.beta < 3 || o.beta % 2 == 0 || o.beta > 31)

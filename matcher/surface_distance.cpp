@@ -10,6 +10,7 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include "base/parallel.h"
 #include "matcher/point_kd_tree.h"
 
 #include <algorithm>
@@ -66,6 +67,7 @@ struct SurfaceIndex::Impl {
   std::vector<Vec3> normals;  // unit normal per point (zero for a vertex without one)
   uint64_t vertices = 0;
   double area = 0;
+  int threads = 0;  // for queries from this surface's points (SamplingOptions::threads)
   PointCloud cloud;
   std::unique_ptr<PointKdTree> kd_tree;
 };
@@ -118,23 +120,34 @@ struct Partial {
   double sum[2] = {0, 0}, sq[2] = {0, 0};  // [0] vertices, [1] samples
 };
 
-// Distances from every point of `from` to the surface and the cloud of `to`.
+// Distances from every point of `from` to the surface and the cloud of `to`. The queries run
+// in parallel, each point's into its own slot; the sums are taken in point order, so the
+// result does not depend on the thread count.
 OneSidedDistance one_sided(const SurfaceIndex::Impl& from, const SurfaceIndex::Impl& to) {
+  const size_t n = from.points.size();
+  std::vector<double> dist(n), point_d1(n), point_d2(n);
+  parallel_ranges(n, thread_count(from.threads), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const Vec3& q = from.points[i];
+      dist[i] = std::sqrt(to.tree.squared_distance(to_cgal(q)));
+      uint32_t nearest = 0;
+      double d1 = 0;
+      to.kd_tree->knnSearch(q.data(), 1, &nearest, &d1);
+      const double along = (q - to.points[nearest]).dot(to.normals[nearest]);
+      point_d1[i] = d1;
+      point_d2[i] = to.normals[nearest].squaredNorm() > 0 ? along * along : d1;
+    }
+  });
   Partial p;
-  for (size_t i = 0; i < from.points.size(); ++i) {
-    const Vec3& q = from.points[i];
-    const double d = std::sqrt(to.tree.squared_distance(to_cgal(q)));
+  for (size_t i = 0; i < n; ++i) {
+    const double d = dist[i];
     const int is_sample = i < from.vertices ? 0 : 1;
     double& m = is_sample ? p.sample_max : p.vertex_max;
     m = std::max(m, d);
     p.sum[is_sample] += d;
     p.sq[is_sample] += d * d;
-    uint32_t nearest = 0;
-    double d1 = 0;
-    to.kd_tree->knnSearch(q.data(), 1, &nearest, &d1);
-    const double along = (q - to.points[nearest]).dot(to.normals[nearest]);
-    p.d1 += d1;
-    p.d2 += to.normals[nearest].squaredNorm() > 0 ? along * along : d1;
+    p.d1 += point_d1[i];
+    p.d2 += point_d2[i];
   }
   OneSidedDistance out;
   out.vertex_max = p.vertex_max;
@@ -173,6 +186,7 @@ StatusOr<SurfaceIndex> SurfaceIndex::build(const Surface& surface, const Samplin
                             " samples");
   try {
     auto impl = std::make_unique<Impl>();
+    impl->threads = options.threads;
     add_used_vertices(surface, *impl);
     add_triangles_and_samples(surface, options.samples, options.seed, *impl);
     if (impl->triangles.empty())

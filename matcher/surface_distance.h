@@ -27,6 +27,7 @@ struct SamplingOptions {
   // Area-weighted random samples on the surface, besides its vertices.
   uint32_t samples = 20000;
   uint64_t seed = 1;  // the same seed gives the same samples on every platform
+  int threads = 0;    // for the distance queries (0: all cores); results do not depend on it
 };
 
 inline constexpr uint32_t kMaxDistanceSamples = 50'000'000;

@@ -38,6 +38,7 @@ struct Options {
   std::string patches = "auto";
   bool errors = true;
   double fps = 0.0;
+  int threads = 0;
   bool quiet = false;
 };
 
@@ -71,13 +72,14 @@ void add_defects(nlohmann::json& total, const nlohmann::json& frame) {
 
 // The decoded frame against the original: Hausdorff and RMS relative to the original's
 // bounding-box diagonal (both directions), D1/D2 PSNR with the diagonal as peak.
-StatusOr<nlohmann::json> error_json(const Mesh& original, const Mesh& decoded) {
+StatusOr<nlohmann::json> error_json(const Mesh& original, const Mesh& decoded, int threads) {
   if (original.empty() || decoded.empty()) return nlohmann::json::object();
   const double diag = bounding_box(original).diagonal();
   auto a = match::surface_from_arrays(original.positions, original.triangles);
   auto b = match::surface_from_arrays(decoded.positions, decoded.triangles);
   match::SamplingOptions so;
   so.samples = 10000;
+  so.threads = threads;
   MC_ASSIGN_OR_RETURN(match::SurfaceDistance d, match::surface_distance(a, b, diag, so));
   auto finite = [](double x) { return std::isfinite(x) ? x : 999.0; };
   return nlohmann::json{{"hausdorff_rel", d.hausdorff / diag},
@@ -125,6 +127,8 @@ Status run(const Options& o) {
   if (!(o.residual_slack >= 0.5 && o.residual_slack <= 8.0))
     return invalid_argument("--residual-slack must lie in [0.5, 8]");
   po.residual_slack = o.residual_slack;
+  if (o.threads < 0 || o.threads > 256) return invalid_argument("--threads must be in 0..256");
+  po.match.threads = o.threads;
   if (o.seeding == "identity") po.match.seeding = match::Seeding::kIdentity;
   else if (o.seeding == "descriptors") po.match.seeding = match::Seeding::kDescriptors;
   else return invalid_argument("--seeding must be identity or descriptors");
@@ -208,7 +212,7 @@ Status run(const Options& o) {
       if (!ps.failure.empty()) frame["predictor_failure"] = ps.failure;
     }
     if (o.errors) {
-      MC_ASSIGN_OR_RETURN(nlohmann::json err, error_json(mesh, encoder.last_decoded()));
+      MC_ASSIGN_OR_RETURN(nlohmann::json err, error_json(mesh, encoder.last_decoded(), o.threads));
       if (err.contains("hausdorff_rel")) {
         max_hausdorff = std::max(max_hausdorff, err["hausdorff_rel"].get<double>());
         rms_sum += err["rms_rel"].get<double>();
@@ -297,6 +301,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
+  app.add_option("--threads", o.threads,
+                 "worker threads (0: all cores); the stream does not depend on it")
+      ->capture_default_str();
   app.add_option("--report", o.report, "write a JSON report (per frame and totals)");
   app.add_flag("-q,--quiet", o.quiet, "no summary table");
   return run_tool(kTool, app, argc, argv, [&] { return run(o); });

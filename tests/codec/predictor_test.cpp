@@ -254,11 +254,13 @@ TEST(Predictor, PredictedFramesAboveTheLimitBecomeKeyframes) {
 // tvmc-collision frame `index` predicted from a keyframe of frame index - 1, and decoded.
 struct TvmcPrediction {
   Mesh frame;
+  std::vector<uint8_t> payload;
   DecodedFrame decoded;
   PredictorStats stats;
 };
 
-void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out) {
+void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out,
+                                int threads = 0) {
   char name[32];
   std::snprintf(name, sizeof name, "mesh_%04d.obj", index - 1);
   auto previous = read_mesh(dir + name);
@@ -271,7 +273,9 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   auto key_mesh = decode_keyframe(*key);
   ASSERT_TRUE(key_mesh.ok());
   const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
-  MatcherPredictor predictor;
+  PredictorOptions options;
+  options.match.threads = threads;
+  MatcherPredictor predictor(options);
   auto plan = predictor.predict(reference, *frame, settings, 0);
   ASSERT_TRUE(plan.ok()) << plan.status().to_string();
   ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
@@ -281,6 +285,7 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
       decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   out->frame = std::move(*frame);
+  out->payload = std::move(*bytes);
   out->decoded = std::move(*decoded);
   out->stats = predictor.last_stats();
 }
@@ -327,6 +332,20 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
   ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &p));
   EXPECT_GT(p.stats.seam_splits, 0u);
   expect_closed_within_bound(p, 21);
+}
+
+// The planner's closest-point queries run in parallel (matcher threads, 0: all cores); the
+// payload is the same to the byte on one thread and on several, so a stream does not depend
+// on the machine that encoded it. Frame 21 exercises the fit, the seam, its splits and the
+// checks.
+TEST(Predictor, PayloadDoesNotDependOnTheThreadCount) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  TvmcPrediction one, three;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &one, 1));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &three, 3));
+  EXPECT_GT(one.stats.seam_splits, 0u);
+  EXPECT_EQ(one.payload, three.payload);
 }
 
 // Rate-distortion residuals (PredictorOptions::residual_slack): a residual may be any integer

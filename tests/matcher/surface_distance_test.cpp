@@ -96,6 +96,26 @@ TEST(SurfaceDistance, SamplesAreDeterministicAndAreaWeighted) {
   EXPECT_NEAR(ia->area(), a.area(), 1e-9);
 }
 
+// The queries run in parallel; every field is the same, to the bit, on any number of threads.
+TEST(SurfaceDistance, ThreadCountDoesNotChangeTheResult) {
+  const Surface a = test::uv_sphere(1.0, 40, 80), b = test::uv_sphere(1.05, 33, 61);
+  SamplingOptions one;
+  one.samples = 30000;
+  one.threads = 1;
+  SamplingOptions three = one;
+  three.threads = 3;
+  StatusOr<SurfaceDistance> d1 = surface_distance(a, b, 2.0, one);
+  StatusOr<SurfaceDistance> d3 = surface_distance(a, b, 2.0, three);
+  ASSERT_TRUE(d1.ok() && d3.ok());
+  EXPECT_EQ(d1->hausdorff, d3->hausdorff);
+  EXPECT_EQ(d1->rms, d3->rms);
+  EXPECT_EQ(d1->a_to_b.sample_mean, d3->a_to_b.sample_mean);
+  EXPECT_EQ(d1->b_to_a.vertex_max, d3->b_to_a.vertex_max);
+  EXPECT_EQ(d1->d1_psnr, d3->d1_psnr);
+  EXPECT_EQ(d1->d2_psnr, d3->d2_psnr);
+  EXPECT_GT(d1->hausdorff, 0.04);  // a real measurement, not two empty ones
+}
+
 TEST(SurfaceDistance, WithoutSamplesTheRmsUsesVertices) {
   SamplingOptions o;
   o.samples = 0;

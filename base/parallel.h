@@ -1,0 +1,48 @@
+// Data parallelism for loops whose iterations are independent: fn(begin, end) over [0, n) in
+// contiguous ranges, one per thread. Every index belongs to exactly one range, so a loop that
+// writes only its own indices (or reduces with max/min) gives the same result on any number
+// of threads; sums must be reduced in index order by the caller to stay bit-exact.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace mc {
+
+// The threads to use for `requested` (0: the hardware's concurrency), in 1..64.
+inline int thread_count(int requested = 0) {
+  const int n = requested > 0 ? requested : int(std::thread::hardware_concurrency());
+  return std::clamp(n, 1, 64);
+}
+
+// Runs fn(begin, end) over [0, n) split into `threads` (clamped to 1..64) contiguous ranges
+// (serially below
+// `min_parallel` items, where starting threads costs more than it saves). A thread that cannot
+// be started runs its range on the calling thread.
+template <typename Fn>
+void parallel_ranges(size_t n, int threads, Fn&& fn, size_t min_parallel = 2048) {
+  const size_t parts = size_t(std::clamp(threads, 1, 64));
+  if (parts == 1 || n < min_parallel) {
+    fn(size_t(0), n);
+    return;
+  }
+  const size_t chunk = (n + parts - 1) / parts;
+  std::vector<std::pair<size_t, size_t>> here{{0, std::min(n, chunk)}};
+  std::vector<std::thread> pool;
+  for (size_t p = 1; p < parts; ++p) {
+    const size_t b = std::min(n, p * chunk), e = std::min(n, (p + 1) * chunk);
+    if (b >= e) continue;
+    try {
+      pool.emplace_back([&fn, b, e] { fn(b, e); });
+    } catch (...) {  // no thread available: run this range here
+      here.emplace_back(b, e);
+    }
+  }
+  for (const auto& [b, e] : here) fn(b, e);
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace mc
