@@ -17,6 +17,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -224,11 +225,20 @@ StatusOr<SurfaceDistance> surface_distance(const SurfaceIndex& a, const SurfaceI
 
 StatusOr<SurfaceDistance> surface_distance(const Surface& a, const Surface& b, double peak,
                                            const SamplingOptions& options) {
-  MC_ASSIGN_OR_RETURN(SurfaceIndex ia, SurfaceIndex::build(a, options));
   SamplingOptions other = options;
   other.seed = options.seed + 1;  // independent samples on the second surface
-  MC_ASSIGN_OR_RETURN(SurfaceIndex ib, SurfaceIndex::build(b, other));
-  return surface_distance(ia, ib, peak);
+  // The two indexes are independent: built side by side where there are threads.
+  std::optional<StatusOr<SurfaceIndex>> ia, ib;
+  parallel_ranges(
+      2, thread_count(options.threads),
+      [&](size_t begin, size_t end) {
+        for (size_t k = begin; k < end; ++k)
+          (k == 0 ? ia : ib).emplace(SurfaceIndex::build(k == 0 ? a : b, k == 0 ? options : other));
+      },
+      1);
+  if (!ia->ok()) return ia->status();
+  if (!ib->ok()) return ib->status();
+  return surface_distance(**ia, **ib, peak);
 }
 
 }  // namespace mc::match
