@@ -1311,6 +1311,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
     }
   }
   const PredictorStats after_components = stats_;
+  const std::string component_failure = options_.component_reuse ? stats_.failure : "";
   stats_ = fresh;
   reset_plan();
   auto start = std::chrono::steady_clock::now();
@@ -1327,6 +1328,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
     if (best_stats.failure.empty()) best_stats.failure = after_components.failure;
   }
   stats_ = best_stats;
+  stats_.component_failure = component_failure;
   return best;
 }
 

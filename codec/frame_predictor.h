@@ -100,6 +100,9 @@ struct PredictorStats {
   double hausdorff_rel = 0.0;  // of the decoded predicted frame (when one was planned)
   double match_seconds = 0.0, plan_seconds = 0.0;
   std::string failure;  // why nothing is predicted ("" when a plan was made)
+  // Why the components' plan failed when the matcher was tried after it ("" when they planned
+  // or only one source ran); `failure` is then the matcher's.
+  std::string component_failure;
   std::string source;   // the patches of the plan (or of the last attempt): "components"
                         // or "matcher"
 };

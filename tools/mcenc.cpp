@@ -210,6 +210,8 @@ Status run(const Options& o) {
                             {"match_ms", ps.match_seconds * 1e3},
                             {"plan_ms", ps.plan_seconds * 1e3}};
       if (!ps.failure.empty()) frame["predictor_failure"] = ps.failure;
+      if (!ps.component_failure.empty())
+        frame["predictor_failure_components"] = ps.component_failure;
     }
     if (o.errors) {
       MC_ASSIGN_OR_RETURN(nlohmann::json err, error_json(mesh, encoder.last_decoded(), o.threads));

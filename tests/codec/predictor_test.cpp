@@ -3,6 +3,7 @@
 // bound, random access, persistent ids and corrupted predicted frames.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <unordered_set>
@@ -420,6 +421,34 @@ TEST(Predictor, GivesUpOnceTheRemainderIsAsLargeAsTheKeyframe) {
     return;
   }
   FAIL() << "no frame pair of the static corpus left a remainder";
+}
+
+// When both sources fail, the report says why for each: tvmc-collision frame 20 from a
+// keyframe of frame 19 (the blobs meet), at the encoder's limit of 0.6x the frame's keyframe.
+// Both the components' plan and the matcher's stop on the remainder.
+TEST(Predictor, ReportsWhyEachSourceFailed) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  auto previous = read_mesh(dir + "mesh_0019.obj");
+  auto frame = read_mesh(dir + "mesh_0020.obj");
+  ASSERT_TRUE(previous.ok() && frame.ok());
+  const KeyframeSettings settings;
+  auto key = encode_keyframe(*previous, settings);
+  auto own_key = encode_keyframe(*frame, settings);
+  ASSERT_TRUE(key.ok() && own_key.ok());
+  auto key_mesh = decode_keyframe(*key);
+  ASSERT_TRUE(key_mesh.ok());
+  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  MatcherPredictor predictor;
+  const uint64_t limit = uint64_t(std::ceil(0.6 * double(own_key->size())));
+  auto plan = predictor.predict(reference, *frame, settings, limit);
+  ASSERT_TRUE(plan.ok()) << plan.status().to_string();
+  ASSERT_FALSE(plan->has_value());
+  const PredictorStats& stats = predictor.last_stats();
+  EXPECT_EQ(stats.source, "matcher");
+  EXPECT_FALSE(stats.failure.empty());
+  EXPECT_NE(stats.component_failure.find("--predicted-limit"), std::string::npos)
+      << stats.component_failure;
 }
 
 }  // namespace
