@@ -982,14 +982,26 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
     const Triangle& t = rem.triangles[f];
     seam[f] = weld[t[0]] != 0 || weld[t[1]] != 0 || weld[t[2]] != 0;
   }
+  const int threads = thread_count(options_.match.threads);
   for (int pass = 0; pass < kSeamSplitPasses; ++pass) {
+    // Which seam triangles are off the surface (the new frame's own triangles are not tested),
+    // in parallel; the splits below are then made in triangle order.
+    std::vector<uint8_t> far(rem.triangles.size(), 0);
+    parallel_ranges(
+        rem.triangles.size(), threads,
+        [&](size_t begin, size_t end) {
+          for (size_t f = begin; f < end; ++f) {
+            const Triangle& t = rem.triangles[f];
+            far[f] = seam[f] && !(triangle_distance(pos(t[0]), pos(t[1]), pos(t[2]),
+                                                    *t_finder_, kSeamGrid) <= limit);
+          }
+        },
+        64);
     std::vector<uint64_t> split_edges;  // undirected keys
     std::vector<uint32_t> split_centroids;
     for (uint32_t f = 0; f < rem.triangles.size(); ++f) {
       const Triangle& t = rem.triangles[f];
-      if (!seam[f]) continue;  // the new frame's own triangle
-      if (triangle_distance(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_, kSeamGrid) <= limit)
-        continue;
+      if (!far[f]) continue;
       int best = -1;
       double best_len = 0;
       for (int k = 0; k < 3; ++k) {
