@@ -992,8 +992,8 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
         [&](size_t begin, size_t end) {
           for (size_t f = begin; f < end; ++f) {
             const Triangle& t = rem.triangles[f];
-            far[f] = seam[f] && !(triangle_distance(pos(t[0]), pos(t[1]), pos(t[2]),
-                                                    *t_finder_, kSeamGrid) <= limit);
+            far[f] = seam[f] && !(triangle_distance(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_,
+                                                    kSeamGrid) <= limit);
           }
         },
         64);
