@@ -15,7 +15,7 @@ namespace mc::fmt {
 struct RemoveOnSignal::Node {
   std::atomic<bool> live{true};
   Node* next = nullptr;
-  char path[1];  // allocated to hold the whole path
+  char* path = nullptr;  // malloc'd copy, never freed (nor is the node)
 };
 
 namespace {
@@ -40,10 +40,15 @@ extern "C" void remove_paths_and_reraise(int signal_number) {
 
 RemoveOnSignal::RemoveOnSignal(const std::string& path) {
   if (!g_handlers_installed.load()) return;
-  void* memory = std::malloc(sizeof(Node) + path.size());
-  if (!memory) return;  // not tracked: still removed by its owner, only not on a signal
-  node_ = new (memory) Node;
-  std::memcpy(node_->path, path.c_str(), path.size() + 1);
+  char* copy = static_cast<char*>(std::malloc(path.size() + 1));
+  Node* node = copy ? new (std::nothrow) Node : nullptr;
+  if (!node) {  // not tracked: still removed by its owner, only not on a signal
+    std::free(copy);
+    return;
+  }
+  std::memcpy(copy, path.c_str(), path.size() + 1);
+  node->path = copy;
+  node_ = node;
   node_->next = g_cleanup_head.load();
   while (!g_cleanup_head.compare_exchange_weak(node_->next, node_)) {
   }
