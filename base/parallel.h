@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <exception>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -19,9 +21,9 @@ inline int thread_count(int requested = 0) {
 }
 
 // Runs fn(begin, end) over [0, n) split into `threads` (clamped to 1..64) contiguous ranges
-// (serially below
-// `min_parallel` items, where starting threads costs more than it saves). A thread that cannot
-// be started runs its range on the calling thread.
+// (serially below `min_parallel` items, where starting threads costs more than it saves). A
+// thread that cannot be started runs its range on the calling thread. An exception thrown by
+// fn on any thread is rethrown here once every range has ended (the first range's first).
 template <typename Fn>
 void parallel_ranges(size_t n, int threads, Fn&& fn, size_t min_parallel = 2048) {
   const size_t parts = size_t(std::clamp(threads, 1, 64));
@@ -30,19 +32,29 @@ void parallel_ranges(size_t n, int threads, Fn&& fn, size_t min_parallel = 2048)
     return;
   }
   const size_t chunk = (n + parts - 1) / parts;
-  std::vector<std::pair<size_t, size_t>> here{{0, std::min(n, chunk)}};
+  std::vector<std::exception_ptr> errors(parts);
+  auto run = [&fn, &errors](size_t part, size_t b, size_t e) {
+    try {
+      fn(b, e);
+    } catch (...) {
+      errors[part] = std::current_exception();
+    }
+  };
+  std::vector<std::tuple<size_t, size_t, size_t>> here{{0, 0, std::min(n, chunk)}};
   std::vector<std::thread> pool;
   for (size_t p = 1; p < parts; ++p) {
     const size_t b = std::min(n, p * chunk), e = std::min(n, (p + 1) * chunk);
     if (b >= e) continue;
     try {
-      pool.emplace_back([&fn, b, e] { fn(b, e); });
+      pool.emplace_back(run, p, b, e);
     } catch (...) {  // no thread available: run this range here
-      here.emplace_back(b, e);
+      here.emplace_back(p, b, e);
     }
   }
-  for (const auto& [b, e] : here) fn(b, e);
+  for (const auto& [part, b, e] : here) run(part, b, e);
   for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
 }
 
 }  // namespace mc

@@ -122,33 +122,42 @@ struct Partial {
 };
 
 // Distances from every point of `from` to the surface and the cloud of `to`. The queries run
-// in parallel, each point's into its own slot; the sums are taken in point order, so the
-// result does not depend on the thread count.
+// in parallel over blocks of points, each point's into its own slot, and the sums are taken in
+// point order, so the result does not depend on the thread count (and the extra memory on the
+// point count).
 OneSidedDistance one_sided(const SurfaceIndex::Impl& from, const SurfaceIndex::Impl& to) {
+  constexpr size_t kBlock = size_t(1) << 16;
   const size_t n = from.points.size();
-  std::vector<double> dist(n), point_d1(n), point_d2(n);
-  parallel_ranges(n, thread_count(from.threads), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      const Vec3& q = from.points[i];
-      dist[i] = std::sqrt(to.tree.squared_distance(to_cgal(q)));
-      uint32_t nearest = 0;
-      double d1 = 0;
-      to.kd_tree->knnSearch(q.data(), 1, &nearest, &d1);
-      const double along = (q - to.points[nearest]).dot(to.normals[nearest]);
-      point_d1[i] = d1;
-      point_d2[i] = to.normals[nearest].squaredNorm() > 0 ? along * along : d1;
-    }
-  });
+  const int threads = thread_count(from.threads);
+  std::vector<double> dist, point_d1, point_d2;
   Partial p;
-  for (size_t i = 0; i < n; ++i) {
-    const double d = dist[i];
-    const int is_sample = i < from.vertices ? 0 : 1;
-    double& m = is_sample ? p.sample_max : p.vertex_max;
-    m = std::max(m, d);
-    p.sum[is_sample] += d;
-    p.sq[is_sample] += d * d;
-    p.d1 += point_d1[i];
-    p.d2 += point_d2[i];
+  for (size_t first = 0; first < n; first += kBlock) {
+    const size_t count = std::min(kBlock, n - first);
+    dist.assign(count, 0.0);
+    point_d1.assign(count, 0.0);
+    point_d2.assign(count, 0.0);
+    parallel_ranges(count, threads, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) {
+        const Vec3& q = from.points[first + k];
+        dist[k] = std::sqrt(to.tree.squared_distance(to_cgal(q)));
+        uint32_t nearest = 0;
+        double d1 = 0;
+        to.kd_tree->knnSearch(q.data(), 1, &nearest, &d1);
+        const double along = (q - to.points[nearest]).dot(to.normals[nearest]);
+        point_d1[k] = d1;
+        point_d2[k] = to.normals[nearest].squaredNorm() > 0 ? along * along : d1;
+      }
+    });
+    for (size_t k = 0; k < count; ++k) {
+      const double d = dist[k];
+      const int is_sample = first + k < from.vertices ? 0 : 1;
+      double& m = is_sample ? p.sample_max : p.vertex_max;
+      m = std::max(m, d);
+      p.sum[is_sample] += d;
+      p.sq[is_sample] += d * d;
+      p.d1 += point_d1[k];
+      p.d2 += point_d2[k];
+    }
   }
   OneSidedDistance out;
   out.vertex_max = p.vertex_max;

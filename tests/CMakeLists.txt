@@ -15,6 +15,7 @@ function(mc_add_test)
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
+add_subdirectory(base)
 add_subdirectory(format)
 add_subdirectory(codec)
 if(MC_BUILD_MATCHER)
