@@ -123,7 +123,8 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   // A predictor that fails on this frame (messy input it cannot handle) costs the frame its
   // prediction, not the stream: the frame becomes a keyframe and the reason is reported.
   StatusOr<std::optional<PredictedFrame>> planned =
-      options_.predictor->predict(last_, frame, options_.keyframe, useful_below(key.payload));
+      options_.predictor->predict(last_, frame, options_.keyframe, useful_below(key.payload),
+                                  &last_input_);
   // A keyframe written after the predictor tried counts the trying in its encode time.
   const double keyframe_seconds = key.encode_seconds;
   key.encode_seconds += seconds_since(start);
@@ -169,6 +170,7 @@ Status Encoder::write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes
   bbox_.extend(bounding_box(frame));
   since_keyframe_ = key ? 0 : since_keyframe_ + 1;
   last_ = std::move(chosen.decoded);
+  if (options_.predictor) last_input_ = frame;
   if (stats) {
     *stats = FrameStats();
     stats->index = frame_count_;

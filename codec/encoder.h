@@ -1,4 +1,5 @@
-// Encoder: frames in, a .mcs stream out, in bounded memory (one frame at a time).
+// Encoder: frames in, a .mcs stream out, in bounded memory (a frame, its reference and the
+// reference's input frame at a time).
 //
 // A group of frames starts with a keyframe (a Draco mesh, codec/keyframe_codec.h); with a
 // FramePredictor, later frames of the group may be predicted frames (format 1.2: range-coded
@@ -32,11 +33,13 @@ class FramePredictor {
   // A predicted frame coding `frame` from `reference` (the decoder's reconstruction of the
   // frame before), or nullopt when nothing can be reused. `useful_below`: a payload of that
   // many bytes or more will not be used (the frame's keyframe is that size), so a predictor
-  // may give up once it knows its plan cannot be smaller; 0 for no limit.
+  // may give up once it knows its plan cannot be smaller; 0 for no limit. `reference_input`:
+  // the input frame `reference` was coded from, when known (null otherwise).
   virtual StatusOr<std::optional<PredictedFrame>> predict(const DecodedFrame& reference,
                                                           const Mesh& frame,
                                                           const KeyframeSettings& settings,
-                                                          uint64_t useful_below) = 0;
+                                                          uint64_t useful_below,
+                                                          const Mesh* reference_input) = 0;
   // The settings to record in the stream header (compact JSON object members, may be "").
   virtual std::string settings_json() const { return ""; }
 };
@@ -113,6 +116,7 @@ class Encoder {
   uint32_t frame_count_ = 0;
   Box3f bbox_;
   DecodedFrame last_;
+  Mesh last_input_;  // the input frame last_ was coded from (for FramePredictor::predict)
   uint32_t since_keyframe_ = 0;  // frames since the last keyframe
   bool finished_ = false;
 };

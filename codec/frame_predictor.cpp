@@ -18,6 +18,7 @@
 
 #include "base/parallel.h"
 #include "codec/keyframe_codec.h"
+#include "codec/same_connectivity.h"
 #include "codec/seam_zipper.h"
 #include "matcher/closest_point.h"
 #include "matcher/icp.h"
@@ -1498,11 +1499,29 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
 StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(const DecodedFrame& reference,
                                                                   const Mesh& frame,
                                                                   const KeyframeSettings& settings,
-                                                                  uint64_t useful_below) {
+                                                                  uint64_t useful_below,
+                                                                  const Mesh* reference_input) {
   stats_ = PredictorStats();
   if (reference.mesh.empty() || frame.empty()) {
     stats_.failure = "empty frame";
     return std::optional<PredictedFrame>();
+  }
+  if (options_.same_connectivity && reference_input) {
+    const auto start = std::chrono::steady_clock::now();
+    MC_ASSIGN_OR_RETURN(std::optional<PredictedFrame> same,
+                        predict_same_connectivity(reference, *reference_input, frame, settings,
+                                                  options_.max_error));
+    stats_.plan_seconds = seconds_since(start);
+    if (same) {
+      MC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes,
+                          serialize_predicted_frame(*same, reference.mesh));
+      if (useful_below == 0 || bytes.size() < useful_below) {
+        stats_.source = "same connectivity";
+        stats_.matched_patches = 1;
+        stats_.reused_triangles = uint32_t(reference.mesh.triangle_count());
+        return same;
+      }
+    }
   }
   // CGAL and the standard library report some failures (precondition violations on
   // degenerate input, allocation) by exceptions; they stop at this boundary.

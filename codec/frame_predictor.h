@@ -80,6 +80,9 @@ struct PredictorOptions {
   // when component reuse leaves a remainder; the smaller payload wins.
   bool component_reuse = true;
   bool matcher_reuse = true;
+  // A frame with the previous input frame's triangles is coded first by the exact vertex
+  // correspondence (codec/same_connectivity.h); the sources above only when that fails.
+  bool same_connectivity = true;
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
 
@@ -103,8 +106,8 @@ struct PredictorStats {
   // Why the components' plan failed when the matcher was tried after it ("" when they planned
   // or only one source ran); `failure` is then the matcher's.
   std::string component_failure;
-  std::string source;   // the patches of the plan (or of the last attempt): "components"
-                        // or "matcher"
+  std::string source;   // the patches of the plan (or of the last attempt): "components",
+                        // "matcher" or "same connectivity"
 };
 
 class MatcherPredictor : public FramePredictor {
@@ -113,7 +116,8 @@ class MatcherPredictor : public FramePredictor {
   StatusOr<std::optional<PredictedFrame>> predict(const DecodedFrame& reference,
                                                   const Mesh& frame,
                                                   const KeyframeSettings& settings,
-                                                  uint64_t useful_below) override;
+                                                  uint64_t useful_below,
+                                                  const Mesh* reference_input = nullptr) override;
   std::string settings_json() const override;
   const PredictorStats& last_stats() const { return stats_; }
 

@@ -136,6 +136,7 @@ Status run(const Options& o) {
     return invalid_argument("--patches must be auto, components or matcher");
   po.component_reuse = o.patches != "matcher";
   po.matcher_reuse = o.patches != "components";
+  po.same_connectivity = o.patches == "auto";
   MatcherPredictor predictor(po);
   if (!o.intra) eo.predictor = &predictor;
   if (o.fps < 0) return invalid_argument("--fps must be positive");

@@ -8,6 +8,8 @@ mc_add_test(NAME residual_coder_test SOURCES residual_coder_test.cpp LIBS mc_cod
 if(MC_BUILD_MATCHER)
   mc_add_test(NAME predictor_test SOURCES predictor_test.cpp
     LIBS mc_predict mc_codec mc_matcher mc_corpus)
+  mc_add_test(NAME same_connectivity_test SOURCES same_connectivity_test.cpp
+    LIBS mc_predict mc_codec mc_format)
 endif()
 # mesh-io: begin
 mc_add_test(NAME obj_io_test SOURCES obj_io_test.cpp LIBS mc_codec mc_format)
