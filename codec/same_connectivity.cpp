@@ -1,11 +1,10 @@
 #include "codec/same_connectivity.h"
 
 #include <Eigen/Dense>
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <nanoflann.hpp>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -23,8 +22,9 @@ struct Positions {
     return false;
   }
 };
-using PositionTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Positions>,
-                                                         Positions, 3, uint32_t>;
+using PositionTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Positions>, Positions,
+                                        3, uint32_t>;
 
 // A triangle as a key independent of which corner comes first (orientation kept).
 uint64_t triangle_key(uint32_t a, uint32_t b, uint32_t c, uint32_t n) {
@@ -121,9 +121,11 @@ Eigen::Vector3d as_vector(const Vec3f& p) { return {double(p[0]), double(p[1]), 
 
 }  // namespace
 
-StatusOr<std::optional<PredictedFrame>> predict_same_connectivity(
-    const DecodedFrame& reference, const Mesh& previous_input, const Mesh& frame,
-    const KeyframeSettings& settings, double max_error) {
+StatusOr<std::optional<PredictedFrame>> predict_same_connectivity(const DecodedFrame& reference,
+                                                                  const Mesh& previous_input,
+                                                                  const Mesh& frame,
+                                                                  const KeyframeSettings& settings,
+                                                                  double max_error) {
   const Mesh& r = reference.mesh;
   if (frame.vertex_count() != previous_input.vertex_count() ||
       frame.triangles != previous_input.triangles || r.triangles.empty())
@@ -146,7 +148,8 @@ StatusOr<std::optional<PredictedFrame>> predict_same_connectivity(
   std::array<double, 3> translation;
   best_rigid_motion(from, to, rotation, translation);
   const double step = residual_step(r, settings.quantization_bits);
-  StatusOr<PatchMotion> motion = quantize_motion(rotation, translation, step, ResidualMode::kVector);
+  StatusOr<PatchMotion> motion =
+      quantize_motion(rotation, translation, step, ResidualMode::kVector);
   if (!motion.ok()) return std::optional<PredictedFrame>();  // a translation beyond the format
   const RigidMotion moved = dequantize_motion(*motion, step);
 
@@ -167,9 +170,9 @@ StatusOr<std::optional<PredictedFrame>> predict_same_connectivity(
   // The promise of --max-error, on what the decoder will output: with the triangles in
   // correspondence, the largest vertex distance bounds the Hausdorff distance.
   MC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, serialize_predicted_frame(plan, r));
-  MC_ASSIGN_OR_RETURN(const DecodedFrame decoded,
-                      decode_predicted_frame(bytes, reference, settings.quantization_bits,
-                                             uint64_t(1) << 28));
+  MC_ASSIGN_OR_RETURN(
+      const DecodedFrame decoded,
+      decode_predicted_frame(bytes, reference, settings.quantization_bits, uint64_t(1) << 28));
   if (decoded.mesh.vertex_count() != r.vertex_count()) return std::optional<PredictedFrame>();
   const double bound = max_error * bounding_box(frame).diagonal();
   for (size_t v = 0; v < r.vertex_count(); ++v)

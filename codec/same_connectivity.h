@@ -26,8 +26,10 @@ namespace mc {
 // reference's vertices do not map one to one onto `previous_input`'s, or when the decoded
 // frame would be more than `max_error` x the frame's bounding-box diagonal from `frame`
 // (vertex-wise, which bounds the Hausdorff distance since the triangles correspond).
-StatusOr<std::optional<PredictedFrame>> predict_same_connectivity(
-    const DecodedFrame& reference, const Mesh& previous_input, const Mesh& frame,
-    const KeyframeSettings& settings, double max_error);
+StatusOr<std::optional<PredictedFrame>> predict_same_connectivity(const DecodedFrame& reference,
+                                                                  const Mesh& previous_input,
+                                                                  const Mesh& frame,
+                                                                  const KeyframeSettings& settings,
+                                                                  double max_error);
 
 }  // namespace mc
