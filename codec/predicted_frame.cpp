@@ -1003,7 +1003,11 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   if (!layout.vertices.empty() && !(step > 0.0))
     return corrupt_stream("predicted frame: quantization bits " +
                           std::to_string(quantization_bits) + " give no residual step");
-  const std::vector<Vec3d> normals = reference_normals(ref);
+  // Normals only where a patch codes along them (vector and motion-only patches do not).
+  const bool any_normal =
+      std::any_of(frame.patches.begin(), frame.patches.end(),
+                  [](const PatchMotion& p) { return p.mode == ResidualMode::kNormal; });
+  const std::vector<Vec3d> normals = any_normal ? reference_normals(ref) : std::vector<Vec3d>();
   std::vector<RigidMotion> motions;
   motions.reserve(frame.patches.size());
   for (const PatchMotion& p : frame.patches) motions.push_back(dequantize_motion(p, step));
