@@ -1506,26 +1506,26 @@ StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(const DecodedF
     stats_.failure = "empty frame";
     return std::optional<PredictedFrame>();
   }
-  if (options_.same_connectivity && reference_input) {
-    const auto start = std::chrono::steady_clock::now();
-    MC_ASSIGN_OR_RETURN(std::optional<PredictedFrame> same,
-                        predict_same_connectivity(reference, *reference_input, frame, settings,
-                                                  options_.max_error));
-    stats_.plan_seconds = seconds_since(start);
-    if (same) {
-      MC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes,
-                          serialize_predicted_frame(*same, reference.mesh));
-      if (useful_below == 0 || bytes.size() < useful_below) {
-        stats_.source = "same connectivity";
-        stats_.matched_patches = 1;
-        stats_.reused_triangles = uint32_t(reference.mesh.triangle_count());
-        return same;
-      }
-    }
-  }
   // CGAL and the standard library report some failures (precondition violations on
   // degenerate input, allocation) by exceptions; they stop at this boundary.
   try {
+    if (options_.same_connectivity && reference_input) {
+      const auto start = std::chrono::steady_clock::now();
+      MC_ASSIGN_OR_RETURN(std::optional<PredictedFrame> same,
+                          predict_same_connectivity(reference, *reference_input, frame, settings,
+                                                    options_.max_error));
+      stats_.plan_seconds = seconds_since(start);
+      if (same) {
+        MC_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes,
+                            serialize_predicted_frame(*same, reference.mesh));
+        if (useful_below == 0 || bytes.size() < useful_below) {
+          stats_.source = "same connectivity";
+          stats_.matched_patches = 1;
+          stats_.reused_triangles = uint32_t(reference.mesh.triangle_count());
+          return same;
+        }
+      }
+    }
     Planner planner(reference, frame, settings, options_, useful_below, stats_);
     return planner.run();
   } catch (const std::exception& e) {
