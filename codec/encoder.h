@@ -6,8 +6,9 @@
 // residuals, codec/predicted_frame.h) that reuse patches of the decoder's reconstruction of
 // the frame before. The loop is closed: the encoder decodes every payload it writes with the
 // decoder's own functions, and that reconstruction is the next frame's reference, so errors
-// do not drift. A predicted frame is written only when it is smaller than the frame's keyframe;
-// otherwise, after `gop` frames, or when the predictor finds nothing to reuse, a keyframe.
+// do not drift. A predicted frame is written only when it is smaller than `predicted_limit`
+// times the frame's keyframe; otherwise, after `gop` frames, or when the predictor finds
+// nothing to reuse, a keyframe.
 #pragma once
 
 #include <array>
