@@ -4,27 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <nanoflann.hpp>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
+#include "matcher/point_kd_tree.h"
+
 namespace mc {
 namespace {
-
-// nanoflann's dataset interface over mesh positions.
-struct Positions {
-  const std::vector<Vec3f>* points = nullptr;
-  size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(size_t i, size_t dim) const { return (*points)[i][dim]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using PositionTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Positions>, Positions,
-                                        3, uint32_t>;
 
 // A triangle as a key independent of which corner comes first (orientation kept).
 uint64_t triangle_key(uint32_t a, uint32_t b, uint32_t c, uint32_t n) {
@@ -45,20 +32,26 @@ std::vector<uint32_t> vertex_map(const Mesh& reference, const Mesh& input) {
   if (reference.vertex_count() != n || reference.triangle_count() != input.triangle_count() ||
       n == 0 || n > (1u << 21))  // the key packs three indices into 64 bits
     return {};
-  Positions cloud{&input.positions};
-  PositionTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  std::vector<match::Vec3> points(n);
+  for (size_t v = 0; v < n; ++v)
+    points[v] = {double(input.positions[v][0]), double(input.positions[v][1]),
+                 double(input.positions[v][2])};
+  const match::PointCloud cloud{&points};
+  match::PointKdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
   constexpr uint32_t kUnmapped = UINT32_MAX;
   std::vector<uint32_t> map(n, kUnmapped), nearest(n, 0), claims(n, 0);
   std::vector<uint8_t> clear(n, 0);
   for (size_t v = 0; v < n; ++v) {
     uint32_t idx[2];
-    float d2[2];
-    const size_t found = tree.knnSearch(reference.positions[v].data(), 2, idx, d2);
+    double d2[2];
+    const Vec3f& p = reference.positions[v];
+    const double query[3] = {double(p[0]), double(p[1]), double(p[2])};
+    const size_t found = tree.knnSearch(query, 2, idx, d2);
     if (found == 0) return {};
     nearest[v] = idx[0];
     // Clear: the nearest input vertex is less than half as far as the next one.
-    clear[v] = found == 1 || d2[0] < 0.25f * d2[1];
+    clear[v] = found == 1 || d2[0] < 0.25 * d2[1];
     ++claims[idx[0]];
   }
   for (size_t v = 0; v < n; ++v)
