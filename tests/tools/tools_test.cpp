@@ -41,16 +41,22 @@ class ToolsTest : public ::testing::Test {
 
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
+  // Encodes the ten frames to a.mcs with a report, and reads the report.
+  void encode_with_report(nlohmann::json* report) const {
+    ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --report " +
+                  path("r.json")),
+              0);
+    std::ifstream in(path("r.json"));
+    *report = nlohmann::json::parse(in);
+  }
+
   fs::path dir_;
   std::string frames_;
 };
 
 TEST_F(ToolsTest, EncodeReportInfoDecode) {
-  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --report " +
-                path("r.json")),
-            0);
-  std::ifstream in(path("r.json"));
-  const nlohmann::json report = nlohmann::json::parse(in);
+  nlohmann::json report;
+  ASSERT_NO_FATAL_FAILURE(encode_with_report(&report));
   ASSERT_EQ(report["frames"].size(), 10u);
   for (const char* field : {"index", "type", "vertices", "triangles", "bytes", "draco_bytes"})
     EXPECT_TRUE(report["frames"][0].contains(field)) << field;
@@ -95,11 +101,8 @@ TEST_F(ToolsTest, DracoGlbCarriesTheKeyframePayload) {
 }
 
 TEST_F(ToolsTest, DracoGlbCodesPredictedFramesAtTheStreamsQp) {
-  ASSERT_EQ(run(std::string(MCENC) + " '" + frames_ + "' -o " + path("a.mcs") + " --report " +
-                path("r.json")),
-            0);
-  std::ifstream in(path("r.json"));
-  const nlohmann::json report = nlohmann::json::parse(in);
+  nlohmann::json report;
+  ASSERT_NO_FATAL_FAILURE(encode_with_report(&report));
   ASSERT_EQ(report["frames"][3]["type"], "predicted");
   ASSERT_EQ(run(std::string(MCDEC) + " " + path("a.mcs") + " -o " + path("glb") +
                 " --format glb --draco --frames 3"),
