@@ -15,6 +15,7 @@ add_library(mc_codec
   keyframe_codec.cpp
   predicted_frame.cpp
   residual_coder.cpp
+  seam_fill.cpp
   encoder.cpp
   decoder.cpp
   # keyframe-codec: end

@@ -19,6 +19,7 @@
 #include "base/parallel.h"
 #include "codec/keyframe_codec.h"
 #include "codec/same_connectivity.h"
+#include "codec/seam_fill.h"
 #include "codec/seam_zipper.h"
 #include "matcher/closest_point.h"
 #include "matcher/icp.h"
@@ -215,6 +216,7 @@ class Planner {
   Status encode_remainder(const DecodedFrame& reused);  // plan_.remainder and weld_radius
   // Splits the remainder's seam triangles that lie off the new frame (see the definition).
   void refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const;
+  bool derive_fill(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const;
   std::string seam_failure_;
   size_t t_irregular_edge_vertices_ = 0;     // of the new frame itself
   std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
@@ -810,6 +812,9 @@ void Planner::toward_prediction(std::span<const double> target, std::span<const 
 StatusOr<DecodedFrame> Planner::decode_reuse() const {
   PredictedFrame reuse_only = plan_;
   reuse_only.remainder.clear();
+  reuse_only.weld_radius = 0;
+  reuse_only.weld_exceptions.clear();
+  reuse_only.derived_fill = false;  // the last round's fill would close the region's holes
   return reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28);
 }
 
@@ -929,6 +934,8 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
   plan_.remainder.clear();
   plan_.weld_radius = 0;
   plan_.weld_exceptions.clear();
+  plan_.derived_fill = derive_fill(rem, weld, reused.mesh);
+  stats_.derived_fill = plan_.derived_fill;
   if (rem.triangles.empty()) return Status();
   // At the stream's qp over the remainder's own bounding box: a finer step than the keyframe's
   // where the remainder is small. (Coding it at the stream's step instead saved 0.5% on
@@ -940,6 +947,54 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
   plan_.weld_radius = coded.weld_radius;
   plan_.weld_exceptions = std::move(coded.weld_exceptions);
   return Status();
+}
+
+// The fill triangles (all three corners welded) that the decoder derives by the fill rule
+// (format 1.4, codec/seam_fill.h) are left out of the coded remainder when the rule gives back
+// exactly them from the rest. The seam refinement may have split some of them, which changes
+// the polygons the rule sees; where it then cuts them otherwise, the fill stays coded. Returns
+// whether `rem` and `weld` lost their fill.
+bool Planner::derive_fill(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const {
+  auto welded = [&](const Triangle& t) { return weld[t[0]] && weld[t[1]] && weld[t[2]]; };
+  auto rotated = [](Triangle t) {
+    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+    return t;
+  };
+  std::vector<Triangle> coded, fill;
+  for (const Triangle& t : rem.triangles) {
+    if (welded(t))
+      fill.push_back(rotated({weld[t[0]] - 1, weld[t[1]] - 1, weld[t[2]] - 1}));
+    else
+      coded.push_back(t);
+  }
+  std::vector<ReusedEdge> between;
+  for (const Triangle& t : coded)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (weld[a] && weld[b] && weld[a] != weld[b]) between.push_back({weld[a] - 1, weld[b] - 1});
+    }
+  SeamFill derived = fill_seam_gaps(reused, between);
+  if (!derived.status.ok()) return false;
+  for (Triangle& t : derived.triangles) t = rotated(t);
+  std::sort(fill.begin(), fill.end());
+  std::sort(derived.triangles.begin(), derived.triangles.end());
+  if (derived.triangles != fill) return false;
+  // Keep the points the coded triangles use, in their order.
+  Mesh kept;
+  std::vector<uint32_t> kept_weld, index(rem.vertex_count(), UINT32_MAX);
+  for (Triangle& t : coded)
+    for (uint32_t& v : t) {
+      if (index[v] == UINT32_MAX) {
+        index[v] = uint32_t(kept.positions.size());
+        kept.positions.push_back(rem.positions[v]);
+        kept_weld.push_back(weld[v]);
+      }
+      v = index[v];
+    }
+  kept.triangles = std::move(coded);
+  rem = std::move(kept);
+  weld = std::move(kept_weld);
+  return true;
 }
 
 // Seam refinement. The seam's triangles (the fill, and remainder triangles with snapped

@@ -99,6 +99,7 @@ struct PredictorStats {
   uint32_t remainder_triangles = 0;  // new-frame triangles coded in the remainder
   uint32_t seam_triangles = 0;
   uint32_t seam_splits = 0;          // new vertices splitting seam triangles off the surface
+  bool derived_fill = false;         // the fill is left to the decoder's fill rule (format 1.4)
   uint32_t rounds = 0;
   double hausdorff_rel = 0.0;  // of the decoded predicted frame (when one was planned)
   double match_seconds = 0.0, plan_seconds = 0.0;

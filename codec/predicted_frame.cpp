@@ -9,6 +9,7 @@
 
 #include "codec/keyframe_codec.h"
 #include "codec/residual_coder.h"
+#include "codec/seam_fill.h"
 #include "format/bytes.h"
 #include "format/compression.h"
 
@@ -20,16 +21,19 @@ constexpr uint32_t kNone = UINT32_MAX;
 constexpr int kZstdLevel = 19;
 // Payload Flags byte. Bit 0 (since 1.2): the residual deltas are range-coded with contexts
 // (codec/residual_coder.h) instead of zstd-compressed ZigZag varints. Bit 1 (since 1.3): the
-// remainder is a plain Draco mesh welded by position, after a Weld radius field. Bits 2-7 are
-// reserved.
+// remainder is a plain Draco mesh welded by position, after a Weld radius field. Bit 2 (since
+// 1.4): the seam fill is derived by the decoder (codec/seam_fill.h), not coded in the
+// remainder. Bits 3-7 are reserved.
 constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
 constexpr uint8_t kFlagPositionWelds = 0x02;
+constexpr uint8_t kFlagDerivedFill = 0x04;
 
 // The flag bits a decoder of format 1.`minor` knows.
 uint8_t known_flags(uint16_t minor) {
   uint8_t known = 0;
   if (minor >= kMinorRangeCodedResiduals) known |= kFlagRangeCodedResiduals;
   if (minor >= kMinorPositionWelds) known |= kFlagPositionWelds;
+  if (minor >= kMinorDerivedFill) known |= kFlagDerivedFill;
   return known;
 }
 
@@ -49,12 +53,17 @@ std::vector<Triangle> reused_triangles(const Mesh& reference, std::span<const ui
 
 // The reused region's distinct edges between different vertices, each at its later canonical
 // end: the earlier ends of vertex i are earlier[offsets[i]] .. earlier[offsets[i + 1] - 1]
-// (in no particular order), and single[k] is 1 when exactly one reused triangle has edge k
-// (the region's boundary). The residual prediction and the weld rule both read it, so a
-// predicted frame builds it once.
+// (in no particular order), and single[k] is nonzero when edge k occurs once among the
+// reused triangles' edges (the region's boundary): kFromLater when that triangle has it from
+// its later end to its earlier one, kFromEarlier the other way. The residual prediction, the
+// weld rule and the fill rule all read it, so a predicted frame builds it once.
 struct ReusedEdges {
   std::vector<uint32_t> offsets, earlier;
   std::vector<uint8_t> single;
+  // The boundary edges, directed as their triangle has them, as (from << 32 | to) keys,
+  // ascending: what the fill rule takes, and whose ends are the weld rule's candidates.
+  std::vector<uint64_t> boundary;
+  static constexpr uint8_t kFromLater = 1, kFromEarlier = 2;
 };
 
 // A counting sort by the later end, then duplicates counted by a marker: linear in the
@@ -64,20 +73,23 @@ ReusedEdges reused_edges(std::span<const Triangle> triangles, size_t vertices) {
     for (const Triangle& t : triangles)
       for (int k = 0; k < 3; ++k) {
         const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-        if (a != b && a < vertices && b < vertices) f(std::max(a, b), std::min(a, b));
+        if (a != b && a < vertices && b < vertices) f(std::max(a, b), std::min(a, b), a > b);
       }
   };
   std::vector<uint32_t> start(vertices + 1, 0);
-  for_each_edge([&](uint32_t later, uint32_t) { ++start[later + 1]; });
+  for_each_edge([&](uint32_t later, uint32_t, bool) { ++start[later + 1]; });
   for (size_t i = 0; i < vertices; ++i) start[i + 1] += start[i];
   std::vector<uint32_t> items(start[vertices]);
+  ReusedEdges out;
+  out.single.resize(items.size());
   {
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for_each_edge([&](uint32_t later, uint32_t earlier) { items[fill[later]++] = earlier; });
+    for_each_edge([&](uint32_t later, uint32_t earlier, bool from_later) {
+      out.single[fill[later]] = from_later ? ReusedEdges::kFromLater : ReusedEdges::kFromEarlier;
+      items[fill[later]++] = earlier;
+    });
   }
-  ReusedEdges out;
   out.offsets.assign(vertices + 1, 0);
-  out.single.resize(items.size());
   std::vector<uint32_t> mark(vertices, kNone), at(vertices, 0);
   uint32_t kept = 0;
   for (uint32_t i = 0; i < vertices; ++i) {
@@ -89,26 +101,30 @@ ReusedEdges reused_edges(std::span<const Triangle> triangles, size_t vertices) {
       }
       mark[j] = i;
       at[j] = kept;
-      out.single[kept] = 1;
+      out.single[kept] = out.single[k];  // the first occurrence's direction (k >= kept)
       items[kept++] = j;
     }
     out.offsets[i + 1] = kept;
+    for (uint32_t k = out.offsets[i]; k < kept; ++k) {
+      const uint64_t later = i, earlier = items[k];
+      if (out.single[k] == ReusedEdges::kFromLater) out.boundary.push_back(later << 32 | earlier);
+      if (out.single[k] == ReusedEdges::kFromEarlier) out.boundary.push_back(earlier << 32 | later);
+    }
   }
   items.resize(kept);
   out.single.resize(kept);
   out.earlier = std::move(items);
+  std::sort(out.boundary.begin(), out.boundary.end());
   return out;
 }
 
 // The weld rule's candidates: the ends of the boundary edges, ascending.
-std::vector<uint32_t> boundary_vertices(const ReusedEdges& edges, size_t vertices) {
-  std::vector<uint8_t> on_boundary(vertices, 0);
-  for (uint32_t i = 0; i < vertices; ++i)
-    for (uint32_t k = edges.offsets[i]; k < edges.offsets[i + 1]; ++k)
-      if (edges.single[k] != 0) on_boundary[i] = on_boundary[edges.earlier[k]] = 1;
+std::vector<uint32_t> boundary_vertices(std::span<const uint64_t> boundary) {
   std::vector<uint32_t> out;
-  for (uint32_t v = 0; v < vertices; ++v)
-    if (on_boundary[v]) out.push_back(v);
+  out.reserve(boundary.size() * 2);
+  for (uint64_t k : boundary) out.push_back(uint32_t(k >> 32)), out.push_back(uint32_t(k));
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
@@ -407,7 +423,7 @@ double weld_radius(double step, uint32_t units) {
 
 std::vector<uint32_t> weld_candidates(std::span<const Triangle> reused_triangles,
                                       size_t reused_vertices) {
-  return boundary_vertices(reused_edges(reused_triangles, reused_vertices), reused_vertices);
+  return boundary_vertices(reused_edges(reused_triangles, reused_vertices).boundary);
 }
 
 namespace {
@@ -810,6 +826,7 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
 
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
   const uint8_t flags = payload.empty() ? 0 : payload[0];
+  if ((flags & kFlagDerivedFill) != 0) return kMinorDerivedFill;
   if ((flags & kFlagPositionWelds) != 0) return kMinorPositionWelds;
   return (flags & kFlagRangeCodedResiduals) != 0 ? kMinorRangeCodedResiduals : 1;
 }
@@ -844,7 +861,8 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   fmt::ByteWriter w;
   const bool range = coding == ResidualCoding::kRange;
   w.put_u8(uint8_t((range ? kFlagRangeCodedResiduals : 0) |
-                   (frame.weld_radius != 0 ? kFlagPositionWelds : 0)));
+                   (frame.weld_radius != 0 ? kFlagPositionWelds : 0) |
+                   (frame.derived_fill ? kFlagDerivedFill : 0)));
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
@@ -912,6 +930,7 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
   fmt::ByteReader r(payload);
   MC_ASSIGN_OR_RETURN(const uint8_t flags, r.read_u8());
   MC_RETURN_IF_ERROR(check_payload_flags(flags, format_minor));
+  frame.derived_fill = (flags & kFlagDerivedFill) != 0;
   MC_ASSIGN_OR_RETURN(const uint64_t patches, r.read_varint());
   const size_t triangles = reference.triangle_count();
   // Each patch takes at least 7 bytes and reuses at least one triangle.
@@ -991,6 +1010,20 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
   return frame;
 }
 
+// The fill rule (format 1.4): the triangles that close the gaps between the reused region
+// (`mesh`'s triangles so far, on its first `reused` vertices, with its edge index `edges` and
+// boundary edges `boundary`) and the remainder's triangles `remainder` (output corners).
+StatusOr<std::vector<Triangle>> derive_fill(const Mesh& mesh, size_t reused,
+                                            const ReusedEdges& edges,
+                                            std::span<const uint64_t> boundary,
+                                            std::span<const Triangle> remainder) {
+  const FillRegion region{std::span<const Vec3f>(mesh.positions).first(reused), boundary,
+                          edges.offsets, edges.earlier};
+  SeamFill fill = fill_seam_gaps(region, edges_between_reused(remainder, uint32_t(reused)));
+  if (!fill.status.ok()) return fill.status.with_context("predicted frame");
+  return std::move(fill.triangles);
+}
+
 // reconstruct_predicted() with the reused region of the frame's labels.
 StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const PredictedFrame& frame,
                                    int quantization_bits, uint64_t max_elements,
@@ -1045,6 +1078,8 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   }
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
   mesh.triangles = std::move(region.triangles);
+  const std::vector<uint64_t>& boundary = region.edges.boundary;
+  std::vector<Triangle> remainder;  // with output corners
   if (!frame.remainder.empty()) {
     if (frame.weld_radius > kMaxWeldRadius)
       return corrupt_stream("predicted frame: weld radius out of range");
@@ -1057,15 +1092,13 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
                             " vertices or triangles");
     if (frame.weld_radius != 0) {
       // `mesh` is the reused region so far: its positions and triangles, canonical.
-      auto weld =
-          weld_to_candidates(mesh, boundary_vertices(region.edges, reused), rem->mesh.positions,
-                             weld_radius(step, frame.weld_radius), frame.weld_exceptions);
+      auto weld = weld_to_candidates(mesh, boundary_vertices(boundary), rem->mesh.positions,
+                                     weld_radius(step, frame.weld_radius), frame.weld_exceptions);
       if (!weld.ok()) return weld.status().with_context("predicted frame remainder");
       rem->values = std::move(*weld);
     }
     std::vector<uint32_t> index(nr);
     mesh.positions.reserve(reused + nr);
-    mesh.triangles.reserve(mesh.triangles.size() + rem->mesh.triangle_count());
     for (size_t i = 0; i < nr; ++i) {
       const uint32_t weld = rem->values[i];
       if (weld > reused)
@@ -1082,9 +1115,20 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
       out.vertex_ids.push_back(uint32_t(out.next_id++));
       out.source_vertex.push_back(DecodedFrame::kNoSource);
     }
+    remainder.reserve(rem->mesh.triangle_count());
     for (const Triangle& t : rem->mesh.triangles)
-      mesh.triangles.push_back({index[t[0]], index[t[1]], index[t[2]]});
+      remainder.push_back({index[t[0]], index[t[1]], index[t[2]]});
   }
+  std::vector<Triangle> fill;
+  if (frame.derived_fill) {
+    MC_ASSIGN_OR_RETURN(fill, derive_fill(mesh, reused, region.edges, boundary, remainder));
+    if (mesh.triangles.size() + remainder.size() + fill.size() > max_elements)
+      return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
+                            " triangles with the seam fill");
+  }
+  mesh.triangles.reserve(mesh.triangles.size() + remainder.size() + fill.size());
+  mesh.triangles.insert(mesh.triangles.end(), remainder.begin(), remainder.end());
+  mesh.triangles.insert(mesh.triangles.end(), fill.begin(), fill.end());
   return out;
 }
 

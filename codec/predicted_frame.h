@@ -86,6 +86,10 @@ struct PredictedFrame {
   uint32_t weld_radius = 0;
   // With weld_radius > 0: the points whose value overrides the rule's, ascending by point.
   std::vector<WeldException> weld_exceptions;
+  // The remainder leaves out the triangles that close the gaps between it and the reused
+  // region; the decoder derives them by the fill rule (payload Flags bit 2, format 1.4,
+  // codec/seam_fill.h). Valid with or without a remainder.
+  bool derived_fill = false;
 };
 
 // The geometry both sides derive from the reference and the labels.
@@ -128,10 +132,12 @@ enum class ResidualCoding : uint8_t {
 inline constexpr uint16_t kMinorRangeCodedResiduals = 2;
 // The first format minor version with remainders welded by position.
 inline constexpr uint16_t kMinorPositionWelds = 3;
+// The first format minor version whose decoders derive the seam fill (codec/seam_fill.h).
+inline constexpr uint16_t kMinorDerivedFill = 4;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 3 when its remainder is welded by position, else 2 when its residuals are
-// range-coded, else 1. The encoder passes it to the container writer, which stamps the stream
+// frame): 4 when its seam fill is derived, else 3 when its remainder is welded by position,
+// else 2 when its residuals are range-coded, else 1. The encoder passes it to the container writer, which stamps the stream
 // with the newest minor its frames need.
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
 

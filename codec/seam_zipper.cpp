@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
+#include "codec/seam_fill.h"
 #include "matcher/point_kd_tree.h"
 
 namespace mc {
@@ -25,44 +25,6 @@ bool fail(Seam& seam, const char* why) {
 void add_near(const SeamInput& in, const Vec3& p, std::vector<uint32_t>& out) {
   const Triangle t = in.nearest_reused(p);
   out.insert(out.end(), t.begin(), t.end());
-}
-
-// Ear clipping of a polygon on a surface: repeatedly cuts the ear with the shortest new edge,
-// preferring ears convex with respect to the polygon's Newell normal, and never one whose new
-// edge already exists (`edges`, undirected keys, grows with the cut): that would make an edge
-// with three triangles. The triangles keep the polygon's orientation. False when no ear is
-// left to cut.
-bool clip_ears(std::vector<uint32_t> poly, const std::vector<Vec3>& pos,
-               std::unordered_set<uint64_t>& edges, std::vector<match::Tri>& out) {
-  auto undirected = [](uint32_t a, uint32_t b) { return edge_key(std::min(a, b), std::max(a, b)); };
-  Vec3 normal = Vec3::Zero();
-  for (size_t i = 0; i < poly.size(); ++i)
-    normal += pos[poly[i]].cross(pos[poly[(i + 1) % poly.size()]]);
-  while (poly.size() > 3) {
-    const size_t n = poly.size();
-    size_t best = n;
-    double best_len = INFINITY;
-    bool best_convex = false;
-    for (size_t i = 0; i < n; ++i) {
-      const uint32_t pa = poly[(i + n - 1) % n], pc = poly[(i + 1) % n];
-      if (edges.count(undirected(pa, pc))) continue;
-      const Vec3& a = pos[pa];
-      const Vec3& b = pos[poly[i]];
-      const Vec3& c = pos[pc];
-      const bool convex = (b - a).cross(c - b).dot(normal) > 0;
-      const double len = (c - a).squaredNorm();
-      if ((convex && !best_convex) || (convex == best_convex && len < best_len)) {
-        best = i, best_len = len, best_convex = convex;
-      }
-    }
-    if (best == n) return false;
-    const uint32_t pa = poly[(best + n - 1) % n], pc = poly[(best + 1) % n];
-    edges.insert(undirected(pa, pc));
-    out.push_back({pa, poly[best], pc});
-    poly.erase(poly.begin() + std::ptrdiff_t(best));
-  }
-  if (poly.size() == 3) out.push_back({poly[0], poly[1], poly[2]});
-  return true;
 }
 
 // Along a remainder loop the snapped targets must walk the reused loop against its direction
@@ -254,99 +216,35 @@ bool zip_seam(const SeamInput& in, Seam& seam) {
     if ((k[0] & k[1] & k[2]) & kReusedBit) continue;
     seam.remainder.push_back(k);
   }
-  // Gap edges, all between reused vertices: each reused boundary edge reversed, and each
-  // boundary edge of the snapped remainder between two reused vertices reversed; an edge
-  // met from both sides needs no fill.
+  // The snapped remainder's open edges must lie on the gap's border: between two reused
+  // vertices (or on the new frame's own open boundary).
   std::unordered_map<uint64_t, int> b_directed;
+  std::vector<ReusedEdge> between;  // its edges between reused vertices, for the fill
   for (const match::Tri& t : seam.remainder)
-    for (int k = 0; k < 3; ++k) ++b_directed[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])];
-  std::unordered_map<uint64_t, int> gap;
-  for (const auto& [v, w] : a_next) ++gap[edge_key(w, v)];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t x = t[size_t(k)], y = t[size_t((k + 1) % 3)];
+      ++b_directed[edge_key(x, y)];
+      if ((x & y) & kReusedBit) between.push_back({x & ~kReusedBit, y & ~kReusedBit});
+    }
   for (const auto& [e, n] : b_directed) {
     const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
-    if (b_directed.count(edge_key(w, u))) continue;
+    if (b_directed.count(edge_key(w, u)) || ((u & w) & kReusedBit)) continue;
     if (!((u | w) & kReusedBit) && !in.frame_directed_edges.count(edge_key(w, u)))
       continue;  // the new frame's own open boundary
-    if (!((u & w) & kReusedBit)) {
-      add_near(in, T.positions[(u & kReusedBit) ? w : u], seam.trouble);
-      return fail(seam, "remainder edge left open by snapping");
-    }
-    ++gap[edge_key(w & ~kReusedBit, u & ~kReusedBit)];
+    add_near(in, T.positions[(u & kReusedBit) ? w : u], seam.trouble);
+    return fail(seam, "remainder edge left open by snapping");
   }
-  struct Edge {
-    uint32_t to;
-    bool reused;
-    bool used = false;
-  };
-  std::map<uint32_t, std::vector<Edge>> out;
-  for (const auto& [e, n] : gap) {
-    const uint32_t u = uint32_t(e >> 32), w = uint32_t(e & 0xffffffffu);
-    // An edge met from both sides needs no fill: opposite copies cancel in pairs.
-    auto opposite = gap.find(edge_key(w, u));
-    const int keep = n - (opposite == gap.end() ? 0 : std::min(n, opposite->second));
-    for (int k = 0; k < keep; ++k) out[u].push_back({w, a_next.count(w) && a_next.at(w) == u});
+  // The polygons between the reused boundary and those edges, cut by the fill rule that a
+  // format 1.4 decoder applies itself (codec/seam_fill.h).
+  SeamFill filled = fill_seam_gaps(a, between);
+  if (!filled.status.ok()) {
+    seam.trouble = std::move(filled.trouble);
+    seam.failure = filled.status.message();
+    return false;
   }
-  // Edges the fill must not create again: those of the reused region and of the snapped
-  // remainder between reused vertices.
-  std::unordered_set<uint64_t> existing;
-  auto add_edges = [&](uint32_t a0, uint32_t a1, uint32_t a2) {
-    const uint32_t c[3] = {a0, a1, a2};
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t x = c[k], y = c[(k + 1) % 3];
-      existing.insert(edge_key(std::min(x, y), std::max(x, y)));
-    }
-  };
-  for (const Triangle& t : a.triangles) add_edges(t[0], t[1], t[2]);
-  for (const match::Tri& t : seam.remainder)
-    if ((t[0] & t[1] & t[2] & kReusedBit) == 0) {
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t x = t[size_t(k)], y = t[size_t((k + 1) % 3)];
-        if ((x & y) & kReusedBit) {
-          const uint32_t u = x & ~kReusedBit, w = y & ~kReusedBit;
-          existing.insert(edge_key(std::min(u, w), std::max(u, w)));
-        }
-      }
-    }
-  // Trace cycles (every vertex has as many gap edges in as out, so each walk closes); at a
-  // vertex with several ways on, alternate kinds (a reused edge is followed by a remainder edge
-  // and vice versa), which separates the polygons meeting there.
-  for (auto& [start, edges] : out) {
-    for (size_t e0 = 0; e0 < edges.size(); ++e0) {
-      if (edges[e0].used) continue;
-      std::vector<uint32_t> cycle{start};
-      Edge* e = &edges[e0];
-      for (size_t guard = 0;; ++guard) {
-        if (guard > 4 * a.vertex_count() + 8) {
-          seam.trouble = cycle;
-          return fail(seam, "gap cycle does not close");
-        }
-        e->used = true;
-        const uint32_t v = e->to;
-        const bool kind = e->reused;
-        if (v == start) break;
-        cycle.push_back(v);
-        auto it = out.find(v);
-        if (it == out.end()) {
-          seam.trouble = cycle;
-          return fail(seam, "gap edge leads nowhere");
-        }
-        Edge* next = nullptr;
-        for (Edge& c : it->second)
-          if (!c.used && (!next || (next->reused == kind && c.reused != kind))) next = &c;
-        if (!next) {
-          seam.trouble = cycle;
-          return fail(seam, "gap edges unbalanced");
-        }
-        e = next;
-      }
-      if (cycle.size() >= 3 && !clip_ears(cycle, a_pos, existing, seam.fill)) {
-        for (uint32_t v : cycle) seam.trouble.push_back(v);
-        return fail(seam, "a gap polygon has no ear to cut");
-      }
-    }
-  }
-  for (match::Tri& t : seam.fill)
-    for (uint32_t& v : t) v |= kReusedBit;
+  seam.fill.reserve(filled.triangles.size());
+  for (const Triangle& t : filled.triangles)
+    seam.fill.push_back({t[0] | kReusedBit, t[1] | kReusedBit, t[2] | kReusedBit});
   return true;
 }
 

@@ -5,7 +5,8 @@
 // Snap and fill. Every remainder vertex on the seam moves onto its nearest reused boundary
 // vertex (and is welded to it); what lies between the reused boundary and the snapped
 // remainder edges is a set of polygons whose corners are all reused vertices, traced as cycles
-// of directed edges with the gap on their left and closed by ear clipping. That handles any
+// of directed edges with the gap on their left and closed by ear clipping: the fill rule of
+// codec/seam_fill.h, which a format 1.4 decoder applies itself. That handles any
 // number of loops on either side (a remainder loop running along several reused components,
 // reused holes with no remainder inside) without pairing loops. Nearest-vertex snapping alone
 // is not one-to-one along the boundaries: a remainder loop can step forward along the reused

@@ -205,6 +205,7 @@ Status run(const Options& o) {
                             {"remainder_triangles", ps.remainder_triangles},
                             {"seam_triangles", ps.seam_triangles},
                             {"seam_splits", ps.seam_splits},
+                            {"derived_fill", ps.derived_fill},
                             {"reused_triangles", ps.reused_triangles},
                             {"rounds", ps.rounds},
                             {"planned_hausdorff_rel", ps.hausdorff_rel},

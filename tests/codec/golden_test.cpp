@@ -4,9 +4,11 @@
 // file header must say format 1.<minor>. v1.0 holds keyframe-only streams, v1.1 predicted
 // frames with zstd residuals, v1.2 predicted frames with range-coded residuals, v1.3 predicted
 // frames whose remainders are welded by position (rigid-0-3 by the weld rule's search alone,
-// tvmc-collision-0-1 with weld exceptions). A file name in
-// two folders is the same frames in two versions (v1.2/static-0-3 is v1.1/static-0-3 with its
-// predicted frames written again with range-coded residuals): both must decode alike.
+// tvmc-collision-0-1 with weld exceptions), v1.4 predicted frames whose seam fill the decoder
+// derives (tvmc-collision-fill-0-2: frame 1 with a remainder, frame 2 with the fill alone). A
+// file name in two folders is the same frames in two versions (v1.2/static-0-3 is
+// v1.1/static-0-3 with its predicted frames written again with range-coded residuals): both
+// must decode alike.
 //
 // To add a golden stream: encode it with a released mcenc, put it in the folder of its format
 // version, and run this test once with MC_WRITE_GOLDEN_CHECKSUMS=1 to rewrite the checksums.txt
@@ -37,7 +39,8 @@ struct GoldenVersion {
   const char* folder;
   uint16_t minor;
 };
-constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}, {"v1.3", 3}};
+constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}, {"v1.3", 3},
+                                             {"v1.4", 4}};
 
 std::string mesh_checksum(const Mesh& mesh) {
   uint32_t crc = fmt::crc32c(mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));

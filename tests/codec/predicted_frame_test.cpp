@@ -217,7 +217,8 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
-      if (bit == 1) continue;  // known to this decoder (its field then misreads: corrupt)
+      if (bit == 1 || bit == 2) continue;  // known to this decoder (bit 1's field then
+                                           // misreads: corrupt; bit 2 is a derived fill)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
           << newer.status().to_string();
@@ -480,6 +481,47 @@ TEST(PredictedFrame, NoReuseIsTheRemainderAlone) {
   auto decoded = reconstruct_predicted(f.reference, none, kQp, 1u << 20);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   EXPECT_EQ(decoded->mesh.triangle_count(), rem.triangle_count());
+}
+
+// ---- Format 1.4: the seam fill derived by the decoder ------------------------------------
+
+// A reference sphere reused but for scattered single triangles and one pair, with no
+// remainder: the fill rule closes every hole, so the decoded frame is the reference again.
+TEST(DerivedFill, DecoderClosesTheGapsItself) {
+  const DecodedFrame reference = keyframe_state(test::uv_sphere(1.0f, 10, 14));
+  const Mesh& ref = reference.mesh;
+  PredictedFrame frame;
+  frame.labels.assign(ref.triangle_count(), 1);
+  for (size_t t : {5u, 33u, 60u, 61u, 97u}) frame.labels[t] = 0;
+  const std::array<double, 9> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  frame.patches.push_back(
+      *quantize_motion(identity, {0, 0, 0}, residual_step(ref, kQp), ResidualMode::kNone));
+  frame.derived_fill = true;
+  auto bytes = serialize_predicted_frame(frame, ref);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().to_string();
+  EXPECT_EQ((*bytes)[0], 0x05);  // range-coded residuals (none here) and the derived fill
+  EXPECT_EQ(predicted_payload_minor(*bytes), 4);
+  auto decoded = decode_predicted_frame(*bytes, reference, kQp, 1u << 20, 4);
+  ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
+  EXPECT_EQ(decoded->mesh.vertex_count(), ref.vertex_count());
+  ASSERT_EQ(decoded->mesh.triangle_count(), ref.triangle_count());
+  EXPECT_EQ(test::irregular_edge_count(decoded->mesh.triangles), 0u);
+  // Without the flag the same labels leave five holes.
+  PredictedFrame coded = frame;
+  coded.derived_fill = false;
+  auto open = reconstruct_predicted(reference, coded, kQp, 1u << 20);
+  ASSERT_TRUE(open.ok());
+  EXPECT_EQ(open->mesh.triangle_count(), ref.triangle_count() - 5);
+  // A 1.3 stream has no such flag; a 1.3 decoder stops on it in a 1.4 stream.
+  EXPECT_EQ(parse_predicted_frame(*bytes, ref, 1u << 20, 3).status().code(),
+            StatusCode::kCorruptStream);
+  EXPECT_EQ(check_payload_flags((*bytes)[0], 4, 3).code(), StatusCode::kUnsupportedVersion);
+  EXPECT_TRUE(check_payload_flags((*bytes)[0], 4, 4).ok());
+  // The triangle limit counts the fill.
+  EXPECT_EQ(decode_predicted_frame(*bytes, reference, kQp, ref.triangle_count() - 1, 4)
+                .status()
+                .code(),
+            StatusCode::kLimitExceeded);
 }
 
 // ---- Format 1.3: remainders welded by position -------------------------------------------

@@ -135,7 +135,7 @@ TEST_F(PredictedStatic, RemaindersAreWeldedByPosition) {
     }
   EXPECT_GE(welded, 1u);
   const std::vector<uint8_t>& bytes = encoded_->bytes;
-  EXPECT_EQ(bytes[6] | bytes[7] << 8, 3);  // the stream is format 1.3
+  EXPECT_GE(bytes[6] | bytes[7] << 8, 3);  // format 1.3 or later: position welds need 1.3
 }
 
 TEST_F(PredictedStatic, DecoderReproducesTheEncodersReconstruction) {
@@ -254,6 +254,7 @@ TEST(Predictor, PredictedFramesAboveTheLimitBecomeKeyframes) {
 
 // tvmc-collision frame `index` predicted from a keyframe of frame index - 1, and decoded.
 struct TvmcPrediction {
+  DecodedFrame reference;  // the keyframe
   Mesh frame;
   std::vector<uint8_t> payload;
   DecodedFrame decoded;
@@ -285,6 +286,7 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   auto decoded =
       decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
+  out->reference = reference;
   out->frame = std::move(*frame);
   out->payload = std::move(*bytes);
   out->decoded = std::move(*decoded);
@@ -333,6 +335,32 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
   ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &p));
   EXPECT_GT(p.stats.seam_splits, 0u);
   expect_closed_within_bound(p, 21);
+}
+
+// Format 1.4: the seam's fill triangles (all corners reused) are not coded; the decoder cuts
+// them by the fill rule (codec/seam_fill.h). tvmc-collision frame 45 from a keyframe of frame
+// 44 has a seam with a fill: its payload sets Flags bit 2, and decodes closed and within the
+// bound; the same plan with the bit cleared decodes with holes where the fill goes, so the
+// fill is in no coded triangle.
+TEST(Predictor, SeamFillIsLeftToTheDecoder) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  TvmcPrediction p;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &p));
+  EXPECT_TRUE(p.stats.derived_fill);
+  ASSERT_FALSE(p.payload.empty());
+  EXPECT_EQ(p.payload[0] & 0x04, 0x04);
+  EXPECT_EQ(predicted_payload_minor(p.payload), kMinorDerivedFill);
+  expect_closed_within_bound(p, 45);
+  auto frame = parse_predicted_frame(p.payload, p.reference.mesh, uint64_t(1) << 28);
+  ASSERT_TRUE(frame.ok()) << frame.status().to_string();
+  ASSERT_TRUE(frame->derived_fill);
+  frame->derived_fill = false;
+  auto holes = reconstruct_predicted(p.reference, *frame, KeyframeSettings().quantization_bits,
+                                     uint64_t(1) << 28);
+  ASSERT_TRUE(holes.ok()) << holes.status().to_string();
+  EXPECT_LT(holes->mesh.triangle_count(), p.decoded.mesh.triangle_count());
+  EXPECT_FALSE(test::every_edge_twice(holes->mesh));
 }
 
 // The planner's closest-point queries run in parallel (matcher threads, 0: all cores); the
