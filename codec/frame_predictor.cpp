@@ -953,7 +953,7 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
 // (format 1.4, codec/seam_fill.h) are left out of the coded remainder when the rule gives back
 // exactly them from the rest. The seam refinement may have split some of them, which changes
 // the polygons the rule sees; where it then cuts them otherwise, the fill stays coded. Returns
-// whether `rem` and `weld` lost their fill.
+// whether `rem` and `weld` lost their fill (false without a fill).
 bool Planner::derive_fill(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const {
   auto welded = [&](const Triangle& t) { return weld[t[0]] && weld[t[1]] && weld[t[2]]; };
   auto rotated = [](Triangle t) {
@@ -967,6 +967,7 @@ bool Planner::derive_fill(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
     else
       coded.push_back(t);
   }
+  if (fill.empty()) return false;  // nothing to derive: the payload stays readable by 1.3
   std::vector<ReusedEdge> between;
   for (const Triangle& t : coded)
     for (int k = 0; k < 3; ++k) {
