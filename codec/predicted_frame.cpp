@@ -1013,10 +1013,10 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
 // The fill rule (format 1.4): the triangles that close the gaps between the reused region
 // (`mesh`'s triangles so far, on its first `reused` vertices, with its edge index `edges` and
 // boundary edges `boundary`) and the remainder's triangles `remainder` (output corners).
-StatusOr<std::vector<Triangle>> derive_fill(const Mesh& mesh, size_t reused,
-                                            const ReusedEdges& edges,
-                                            std::span<const uint64_t> boundary,
-                                            std::span<const Triangle> remainder) {
+StatusOr<std::vector<Triangle>> decoded_fill(const Mesh& mesh, size_t reused,
+                                             const ReusedEdges& edges,
+                                             std::span<const uint64_t> boundary,
+                                             std::span<const Triangle> remainder) {
   const FillRegion region{std::span<const Vec3f>(mesh.positions).first(reused), boundary,
                           edges.offsets, edges.earlier};
   SeamFill fill = fill_seam_gaps(region, edges_between_reused(remainder, uint32_t(reused)));
@@ -1121,7 +1121,7 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   }
   std::vector<Triangle> fill;
   if (frame.derived_fill) {
-    MC_ASSIGN_OR_RETURN(fill, derive_fill(mesh, reused, region.edges, boundary, remainder));
+    MC_ASSIGN_OR_RETURN(fill, decoded_fill(mesh, reused, region.edges, boundary, remainder));
     if (mesh.triangles.size() + remainder.size() + fill.size() > max_elements)
       return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
                             " triangles with the seam fill");

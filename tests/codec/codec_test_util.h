@@ -6,7 +6,6 @@
 #include <vector>
 #include <cmath>
 #include <cstdint>
-#include <map>
 #include <string>
 #include <unordered_map>
 
@@ -64,19 +63,6 @@ inline double max_vertex_offset(const Mesh& a, const Mesh& b) {
     worst = std::max(worst, best);
   }
   return worst;
-}
-
-// Edges not met exactly once in each direction: 0 for a closed, consistently oriented mesh.
-inline size_t irregular_edge_count(const std::vector<Triangle>& triangles) {
-  std::map<std::pair<uint32_t, uint32_t>, int> directed;
-  for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) ++directed[{t[size_t(k)], t[size_t((k + 1) % 3)]}];
-  size_t bad = 0;
-  for (const auto& [e, n] : directed) {
-    auto it = directed.find({e.second, e.first});
-    bad += n != 1 || it == directed.end() || it->second != 1;
-  }
-  return bad;
 }
 
 // True when every vertex of `a` has a vertex of `b` within `bound` on every axis. A hash grid

@@ -505,7 +505,7 @@ TEST(DerivedFill, DecoderClosesTheGapsItself) {
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   EXPECT_EQ(decoded->mesh.vertex_count(), ref.vertex_count());
   ASSERT_EQ(decoded->mesh.triangle_count(), ref.triangle_count());
-  EXPECT_EQ(test::irregular_edge_count(decoded->mesh.triangles), 0u);
+  EXPECT_TRUE(test::every_edge_twice(decoded->mesh));
   // Without the flag the same labels leave five holes.
   PredictedFrame coded = frame;
   coded.derived_fill = false;

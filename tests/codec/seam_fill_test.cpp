@@ -25,13 +25,13 @@ TEST(SeamFill, ClosesTheHolesOfAReusedRegion) {
   // Two single-triangle holes and one of two adjacent triangles (a quadrilateral).
   const std::vector<size_t> drop{3, 40, 41, 70};
   const Mesh region = without(sphere, drop);
-  ASSERT_GT(test::irregular_edge_count(region.triangles), 0u);
+  ASSERT_FALSE(test::every_edge_twice(region));
   const SeamFill fill = fill_seam_gaps(region, {});
   ASSERT_TRUE(fill.status.ok()) << fill.status.to_string();
   EXPECT_EQ(fill.triangles.size(), drop.size());
-  std::vector<Triangle> all = region.triangles;
-  all.insert(all.end(), fill.triangles.begin(), fill.triangles.end());
-  EXPECT_EQ(test::irregular_edge_count(all), 0u);
+  Mesh closed = region;
+  closed.triangles.insert(closed.triangles.end(), fill.triangles.begin(), fill.triangles.end());
+  EXPECT_TRUE(test::every_edge_twice(closed));
 }
 
 TEST(SeamFill, RemainderEdgesBorderTheGap) {
@@ -75,9 +75,9 @@ TEST(SeamFill, FillsLargePolygonsWithinTheWorkBound) {
   const SeamFill fill = fill_seam_gaps(ring, {});
   ASSERT_TRUE(fill.status.ok()) << fill.status.to_string();
   EXPECT_EQ(fill.triangles.size(), 2u * (200 - 2));
-  std::vector<Triangle> all = ring.triangles;
-  all.insert(all.end(), fill.triangles.begin(), fill.triangles.end());
-  EXPECT_EQ(test::irregular_edge_count(all), 0u);
+  Mesh closed = ring;
+  closed.triangles.insert(closed.triangles.end(), fill.triangles.begin(), fill.triangles.end());
+  EXPECT_TRUE(test::every_edge_twice(closed));
 }
 
 TEST(SeamFill, HugePolygonStopsAtTheWorkBound) {
