@@ -16,6 +16,7 @@ add_library(mc_codec
   predicted_frame.cpp
   residual_coder.cpp
   seam_fill.cpp
+  seam_strip.cpp
   encoder.cpp
   decoder.cpp
   # keyframe-codec: end

@@ -20,6 +20,7 @@
 #include "codec/keyframe_codec.h"
 #include "codec/same_connectivity.h"
 #include "codec/seam_fill.h"
+#include "codec/seam_strip.h"
 #include "codec/seam_zipper.h"
 #include "matcher/closest_point.h"
 #include "matcher/icp.h"
@@ -217,6 +218,11 @@ class Planner {
   // Splits the remainder's seam triangles that lie off the new frame (see the definition).
   void refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const;
   bool derive_fill(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const;
+  Status code_strip(const Mesh& rem, std::span<const uint32_t> weld, const Mesh& reused);
+  // One coding of the strip: the triangles not `in_draco`; the core vertices whose decoded
+  // point could not be told are added to `unmapped` (and nothing is taken).
+  Status try_strip(const Mesh& rem, std::span<const uint32_t> weld, const Mesh& reused,
+                   std::span<const uint8_t> in_draco, std::vector<uint32_t>& unmapped);
   std::string seam_failure_;
   size_t t_irregular_edge_vertices_ = 0;     // of the new frame itself
   std::unordered_set<uint64_t> t_directed_;  // the new frame's directed edges
@@ -815,6 +821,8 @@ StatusOr<DecodedFrame> Planner::decode_reuse() const {
   reuse_only.weld_radius = 0;
   reuse_only.weld_exceptions.clear();
   reuse_only.derived_fill = false;  // the last round's fill would close the region's holes
+  reuse_only.strip_triangles = 0;
+  reuse_only.strip.clear();
   return reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28);
 }
 
@@ -934,6 +942,9 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
   plan_.remainder.clear();
   plan_.weld_radius = 0;
   plan_.weld_exceptions.clear();
+  plan_.strip_triangles = 0;
+  plan_.strip.clear();
+  stats_.strip_triangles = 0;
   plan_.derived_fill = derive_fill(rem, weld, reused.mesh);
   stats_.derived_fill = plan_.derived_fill;
   if (rem.triangles.empty()) return Status();
@@ -946,6 +957,181 @@ Status Planner::encode_remainder(const DecodedFrame& reused) {
   plan_.remainder = std::move(coded.bytes);
   plan_.weld_radius = coded.weld_radius;
   plan_.weld_exceptions = std::move(coded.weld_exceptions);
+  if (options_.coded_strip) MC_RETURN_IF_ERROR(code_strip(rem, weld, reused.mesh));
+  return Status();
+}
+
+namespace {
+
+constexpr int kStripAttempts = 3;  // codings of the strip, each with fewer ambiguous points
+
+// A payload's bytes for a remainder's fields, near enough to choose between two codings.
+size_t remainder_field_bytes(const PredictedFrame& f) {
+  return f.remainder.size() + f.strip.size() + 4 * f.weld_exceptions.size() +
+         (f.strip_triangles != 0 ? 6 : 0);
+}
+
+// Each point's index among `points` when exactly one of them lies within `radius` of it and no
+// other point claims that one (UINT32_MAX otherwise), by a hash grid of cell `radius`.
+std::vector<uint32_t> unique_points_near(std::span<const Vec3f> from, std::span<const Vec3f> points,
+                                         double radius) {
+  auto cell = [&](const Vec3f& p, int a) { return int64_t(std::floor(double(p[size_t(a)]) / radius)); };
+  auto cell_key = [](int64_t x, int64_t y, int64_t z) {
+    return uint64_t(x & 0x1FFFFF) << 42 | uint64_t(y & 0x1FFFFF) << 21 | uint64_t(z & 0x1FFFFF);
+  };
+  std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
+  for (uint32_t i = 0; i < points.size(); ++i)
+    grid[cell_key(cell(points[i], 0), cell(points[i], 1), cell(points[i], 2))].push_back(i);
+  std::vector<uint32_t> out(from.size(), UINT32_MAX), claims(points.size(), 0);
+  for (size_t v = 0; v < from.size(); ++v) {
+    const Vec3f& p = from[v];
+    uint32_t found = UINT32_MAX, hits = 0;
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(cell_key(cell(p, 0) + dx, cell(p, 1) + dy, cell(p, 2) + dz));
+          if (it == grid.end()) continue;
+          for (uint32_t i : it->second) {
+            double d2 = 0.0;
+            for (int a = 0; a < 3; ++a) {
+              const double d = double(points[i][size_t(a)]) - double(p[size_t(a)]);
+              d2 += d * d;
+            }
+            if (d2 <= radius * radius) {
+              found = i;
+              ++hits;
+            }
+          }
+        }
+    if (hits == 1) {
+      out[v] = found;
+      ++claims[found];
+    }
+  }
+  for (uint32_t& i : out)
+    if (i != UINT32_MAX && claims[i] != 1) i = UINT32_MAX;
+  return out;
+}
+
+}  // namespace
+
+// The coded strip (format 1.5, codec/seam_strip.h): the remainder triangles with a welded
+// corner whose other corners all lie on a triangle without one are coded as references to the
+// decoded frame's vertices, and Draco codes the rest, so the strip's welded points drop out of
+// the Draco mesh. Taken when it makes the payload smaller; the new corners are found among the
+// decoded points by position (each must have exactly one decoded point within a quantization
+// step), and anything ambiguous keeps the whole remainder in Draco.
+Status Planner::code_strip(const Mesh& rem, std::span<const uint32_t> weld, const Mesh& reused) {
+  std::vector<uint8_t> on_core(rem.vertex_count(), 0), in_draco(rem.triangle_count(), 0);
+  auto welded = [&](const Triangle& t) { return weld[t[0]] || weld[t[1]] || weld[t[2]]; };
+  for (size_t f = 0; f < rem.triangle_count(); ++f) {
+    const Triangle& t = rem.triangles[f];
+    if (!welded(t)) {
+      in_draco[f] = 1;
+      for (uint32_t v : t) on_core[v] = 1;
+    }
+  }
+  for (size_t f = 0; f < rem.triangle_count(); ++f)
+    for (uint32_t v : rem.triangles[f])
+      if (weld[v] == 0 && !on_core[v]) in_draco[f] = 1;
+  // Where Draco splits a point (a vertex the core pinches) or two points quantize together, the
+  // strip triangles at that point go back into Draco, and the core is coded again.
+  for (int attempt = 0; attempt < kStripAttempts; ++attempt) {
+    std::vector<uint32_t> unmapped;
+    MC_RETURN_IF_ERROR(try_strip(rem, weld, reused, in_draco, unmapped));
+    if (unmapped.empty()) return Status();
+    std::vector<uint8_t> back(rem.vertex_count(), 0);
+    for (uint32_t v : unmapped) back[v] = 1;
+    for (size_t f = 0; f < rem.triangle_count(); ++f)
+      for (uint32_t v : rem.triangles[f])
+        if (back[v]) in_draco[f] = 1;
+  }
+  return Status();
+}
+
+Status Planner::try_strip(const Mesh& rem, std::span<const uint32_t> weld, const Mesh& reused,
+                          std::span<const uint8_t> in_draco, std::vector<uint32_t>& unmapped) {
+  Mesh core;
+  std::vector<uint32_t> core_weld, core_index(rem.vertex_count(), UINT32_MAX);
+  std::vector<Triangle> strip;
+  for (size_t f = 0; f < rem.triangle_count(); ++f) {
+    const Triangle& t = rem.triangles[f];
+    if (!in_draco[f]) {
+      strip.push_back(t);
+      continue;
+    }
+    Triangle c;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = t[size_t(k)];
+      if (core_index[v] == UINT32_MAX) {
+        core_index[v] = uint32_t(core.positions.size());
+        core.positions.push_back(rem.positions[v]);
+        core_weld.push_back(weld[v]);
+      }
+      c[size_t(k)] = core_index[v];
+    }
+    core.triangles.push_back(c);
+  }
+  if (strip.empty()) return Status();
+  PredictedFrame trial;
+  if (!core.triangles.empty()) {
+    MC_ASSIGN_OR_RETURN(WeldedRemainder coded,
+                        encode_welded_remainder(core, core_weld, reused, step_, settings_));
+    trial.remainder = std::move(coded.bytes);
+    trial.weld_radius = coded.weld_radius;
+    trial.weld_exceptions = std::move(coded.weld_exceptions);
+  }
+  auto decoded = output_remainder(trial, reused, step_, uint64_t(1) << 28);
+  if (!decoded.ok()) return Status();  // the whole remainder stays in Draco
+  // The decoded new point of each core vertex the strip uses, within the core's quantization.
+  std::vector<uint32_t> needed;
+  std::vector<Vec3f> needed_at;
+  std::vector<uint32_t> needed_slot(rem.vertex_count(), UINT32_MAX);
+  for (const Triangle& t : strip)
+    for (uint32_t v : t)
+      if (weld[v] == 0 && needed_slot[v] == UINT32_MAX) {
+        needed_slot[v] = uint32_t(needed.size());
+        needed.push_back(v);
+        needed_at.push_back(rem.positions[v]);
+      }
+  Vec3f lo = core.positions.empty() ? Vec3f{} : core.positions[0], hi = lo;
+  for (const Vec3f& p : core.positions)
+    for (int a = 0; a < 3; ++a) {
+      lo[size_t(a)] = std::min(lo[size_t(a)], p[size_t(a)]);
+      hi[size_t(a)] = std::max(hi[size_t(a)], p[size_t(a)]);
+    }
+  double side = 0.0;
+  for (int a = 0; a < 3; ++a) side = std::max(side, double(hi[size_t(a)]) - double(lo[size_t(a)]));
+  const double radius =
+      std::max(side / double((1 << settings_.quantization_bits) - 1), 1e-6 * diag_);
+  const std::vector<uint32_t> point = unique_points_near(needed_at, decoded->new_positions, radius);
+  for (size_t k = 0; k < point.size(); ++k)
+    if (point[k] == UINT32_MAX) unmapped.push_back(needed[k]);
+  if (!unmapped.empty()) return Status();
+  const uint32_t n_reused = uint32_t(reused.vertex_count());
+  std::vector<Triangle> strip_out;
+  strip_out.reserve(strip.size());
+  for (const Triangle& t : strip) {
+    Triangle o;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = t[size_t(k)];
+      o[size_t(k)] = weld[v] != 0 ? weld[v] - 1 : n_reused + point[needed_slot[v]];
+    }
+    strip_out.push_back(o);
+  }
+  const StripRegion region{uint32_t(n_reused + decoded->new_positions.size()),
+                           decoded->reused_boundary, decoded->triangles};
+  auto coded = encode_strip(region, strip_out);
+  if (!coded.ok()) return Status();
+  trial.strip_triangles = uint32_t(coded->triangles.size());
+  trial.strip = std::move(coded->bytes);
+  if (remainder_field_bytes(trial) >= remainder_field_bytes(plan_)) return Status();
+  plan_.remainder = std::move(trial.remainder);
+  plan_.weld_radius = trial.weld_radius;
+  plan_.weld_exceptions = std::move(trial.weld_exceptions);
+  plan_.strip_triangles = trial.strip_triangles;
+  plan_.strip = std::move(trial.strip);
+  stats_.strip_triangles = trial.strip_triangles;
   return Status();
 }
 
@@ -1470,7 +1656,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     // Rounds only give reuse up, so the remainder grows with them: once it alone is as large
     // as the keyframe, a later round rarely makes a payload the encoder would use (not never:
     // a better fit may cover more; spec/MATCHING.md "Giving up early").
-    if (useful_below_ > 0 && plan_.remainder.size() >= useful_below_) {
+    if (useful_below_ > 0 && plan_.remainder.size() + plan_.strip.size() >= useful_below_) {
       stats_.failure = kNotSmaller;
       stats_.plan_seconds = seconds_since(start);
       return std::optional<PredictedFrame>();

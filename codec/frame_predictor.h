@@ -83,6 +83,9 @@ struct PredictorOptions {
   // A frame with the previous input frame's triangles is coded first by the exact vertex
   // correspondence (codec/same_connectivity.h); the sources above only when that fails.
   bool same_connectivity = true;
+  // The remainder triangles that touch the reused region are coded as a strip against the
+  // decoded vertices (format 1.5, codec/seam_strip.h) where that makes the payload smaller.
+  bool coded_strip = true;
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
 
@@ -100,6 +103,7 @@ struct PredictorStats {
   uint32_t seam_triangles = 0;
   uint32_t seam_splits = 0;          // new vertices splitting seam triangles off the surface
   bool derived_fill = false;         // the fill is left to the decoder's fill rule (format 1.4)
+  uint32_t strip_triangles = 0;      // remainder triangles coded as the strip (format 1.5)
   uint32_t rounds = 0;
   double hausdorff_rel = 0.0;  // of the decoded predicted frame (when one was planned)
   double match_seconds = 0.0, plan_seconds = 0.0;

@@ -10,6 +10,7 @@
 #include "codec/keyframe_codec.h"
 #include "codec/residual_coder.h"
 #include "codec/seam_fill.h"
+#include "codec/seam_strip.h"
 #include "format/bytes.h"
 #include "format/compression.h"
 
@@ -23,10 +24,12 @@ constexpr int kZstdLevel = 19;
 // (codec/residual_coder.h) instead of zstd-compressed ZigZag varints. Bit 1 (since 1.3): the
 // remainder is a plain Draco mesh welded by position, after a Weld radius field. Bit 2 (since
 // 1.4): the seam fill is derived by the decoder (codec/seam_fill.h), not coded in the
-// remainder. Bits 3-7 are reserved.
+// remainder. Bit 3 (since 1.5): a Strip field before the remainder (codec/seam_strip.h). Bits
+// 4-7 are reserved.
 constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
 constexpr uint8_t kFlagPositionWelds = 0x02;
 constexpr uint8_t kFlagDerivedFill = 0x04;
+constexpr uint8_t kFlagCodedStrip = 0x08;
 
 // The flag bits a decoder of format 1.`minor` knows.
 uint8_t known_flags(uint16_t minor) {
@@ -34,6 +37,7 @@ uint8_t known_flags(uint16_t minor) {
   if (minor >= kMinorRangeCodedResiduals) known |= kFlagRangeCodedResiduals;
   if (minor >= kMinorPositionWelds) known |= kFlagPositionWelds;
   if (minor >= kMinorDerivedFill) known |= kFlagDerivedFill;
+  if (minor >= kMinorCodedStrip) known |= kFlagCodedStrip;
   return known;
 }
 
@@ -826,6 +830,7 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
 
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
   const uint8_t flags = payload.empty() ? 0 : payload[0];
+  if ((flags & kFlagCodedStrip) != 0) return kMinorCodedStrip;
   if ((flags & kFlagDerivedFill) != 0) return kMinorDerivedFill;
   if ((flags & kFlagPositionWelds) != 0) return kMinorPositionWelds;
   return (flags & kFlagRangeCodedResiduals) != 0 ? kMinorRangeCodedResiduals : 1;
@@ -847,6 +852,10 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   for (size_t k = 1; k < frame.weld_exceptions.size(); ++k)
     if (frame.weld_exceptions[k].point <= frame.weld_exceptions[k - 1].point)
       return invalid_argument("predicted frame: weld exceptions not ascending by point");
+  if ((frame.strip_triangles == 0) != frame.strip.empty())
+    return invalid_argument("predicted frame: " + std::to_string(frame.strip_triangles) +
+                            " strip triangles in " + std::to_string(frame.strip.size()) +
+                            " bytes");
   const ReusedRegion region = reused_region(reference, frame.labels);
   const ReuseLayout& layout = region.layout;
   std::vector<uint32_t> first;
@@ -862,7 +871,8 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   const bool range = coding == ResidualCoding::kRange;
   w.put_u8(uint8_t((range ? kFlagRangeCodedResiduals : 0) |
                    (frame.weld_radius != 0 ? kFlagPositionWelds : 0) |
-                   (frame.derived_fill ? kFlagDerivedFill : 0)));
+                   (frame.derived_fill ? kFlagDerivedFill : 0) |
+                   (frame.strip_triangles != 0 ? kFlagCodedStrip : 0)));
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
@@ -893,6 +903,11 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
       w.put_varint(e.value);
       next = uint64_t(e.point) + 1;
     }
+  }
+  if (frame.strip_triangles != 0) {
+    w.put_varint(frame.strip_triangles);
+    w.put_varint(frame.strip.size());
+    w.put_bytes(frame.strip);
   }
   w.put_varint(frame.remainder.size());
   w.put_bytes(frame.remainder);
@@ -999,6 +1014,20 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
       next = uint64_t(e.point) + 1;
     }
   }
+  if ((flags & kFlagCodedStrip) != 0) {
+    MC_ASSIGN_OR_RETURN(const uint64_t strip_count, r.read_varint());
+    if (strip_count == 0) return corrupt_stream("predicted frame: a strip of no triangles");
+    if (strip_count > max_elements || strip_count > UINT32_MAX)
+      return limit_exceeded("predicted frame: " + std::to_string(strip_count) +
+                            " strip triangles, more than " + std::to_string(max_elements));
+    MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
+    if (size > r.remaining())
+      return corrupt_stream("predicted frame: strip of " + std::to_string(size) +
+                            " bytes runs past the payload");
+    MC_ASSIGN_OR_RETURN(auto strip, r.read_bytes(size));
+    frame.strip_triangles = uint32_t(strip_count);
+    frame.strip.assign(strip.begin(), strip.end());
+  }
   MC_ASSIGN_OR_RETURN(const uint64_t remainder_size, r.read_varint());
   if (remainder_size != r.remaining())
     return corrupt_stream("predicted frame: remainder of " + std::to_string(remainder_size) +
@@ -1022,6 +1051,51 @@ StatusOr<std::vector<Triangle>> decoded_fill(const Mesh& mesh, size_t reused,
   SeamFill fill = fill_seam_gaps(region, edges_between_reused(remainder, uint32_t(reused)));
   if (!fill.status.ok()) return fill.status.with_context("predicted frame");
   return std::move(fill.triangles);
+}
+
+// The decoding process's remainder step: the Draco remainder decoded and its points welded (by
+// the weld attribute, or by position to the ends of the reused region's `boundary` edges);
+// the new points go to `new_positions` (output indices reused + i) and the triangles come back
+// with output corners. `reused` is the reused region as decoded so far.
+StatusOr<std::vector<Triangle>> resolve_remainder(const PredictedFrame& frame, const Mesh& reused,
+                                                  std::span<const uint64_t> boundary, double step,
+                                                  uint64_t max_elements,
+                                                  std::vector<Vec3f>& new_positions) {
+  std::vector<Triangle> remainder;
+  if (frame.remainder.empty()) return remainder;
+  if (frame.weld_radius > kMaxWeldRadius)
+    return corrupt_stream("predicted frame: weld radius out of range");
+  auto rem = decode_remainder(frame, max_elements);
+  if (!rem.ok()) return rem.status().with_context("predicted frame remainder");
+  const size_t nr = rem->mesh.vertex_count(), n_reused = reused.vertex_count();
+  if (n_reused + nr > max_elements ||
+      reused.triangle_count() + rem->mesh.triangle_count() > max_elements)
+    return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
+                          " vertices or triangles");
+  if (frame.weld_radius != 0) {
+    auto weld = weld_to_candidates(reused, boundary_vertices(boundary), rem->mesh.positions,
+                                   weld_radius(step, frame.weld_radius), frame.weld_exceptions);
+    if (!weld.ok()) return weld.status().with_context("predicted frame remainder");
+    rem->values = std::move(*weld);
+  }
+  std::vector<uint32_t> index(nr);
+  new_positions.reserve(nr);
+  for (size_t i = 0; i < nr; ++i) {
+    const uint32_t weld = rem->values[i];
+    if (weld > n_reused)
+      return corrupt_stream("predicted frame: weld value " + std::to_string(weld) + " but " +
+                            std::to_string(n_reused) + " reused vertices");
+    if (weld > 0) {
+      index[i] = weld - 1;
+      continue;
+    }
+    index[i] = uint32_t(n_reused + new_positions.size());
+    new_positions.push_back(rem->mesh.positions[i]);
+  }
+  remainder.reserve(rem->mesh.triangle_count());
+  for (const Triangle& t : rem->mesh.triangles)
+    remainder.push_back({index[t[0]], index[t[1]], index[t[2]]});
+  return remainder;
 }
 
 // reconstruct_predicted() with the reused region of the frame's labels.
@@ -1079,45 +1153,24 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
   mesh.triangles = std::move(region.triangles);
   const std::vector<uint64_t>& boundary = region.edges.boundary;
-  std::vector<Triangle> remainder;  // with output corners
-  if (!frame.remainder.empty()) {
-    if (frame.weld_radius > kMaxWeldRadius)
-      return corrupt_stream("predicted frame: weld radius out of range");
-    auto rem = decode_remainder(frame, max_elements);
-    if (!rem.ok()) return rem.status().with_context("predicted frame remainder");
-    const size_t nr = rem->mesh.vertex_count();
-    if (reused + nr > max_elements ||
-        mesh.triangles.size() + rem->mesh.triangle_count() > max_elements)
+  std::vector<Vec3f> new_positions;
+  MC_ASSIGN_OR_RETURN(std::vector<Triangle> remainder,
+                      resolve_remainder(frame, mesh, boundary, step, max_elements, new_positions));
+  if (out.next_id + new_positions.size() > uint64_t(UINT32_MAX) + 1)
+    return limit_exceeded("predicted frame: more than 2^32 vertex ids in one group");
+  mesh.positions.insert(mesh.positions.end(), new_positions.begin(), new_positions.end());
+  for (size_t i = 0; i < new_positions.size(); ++i) {
+    out.vertex_ids.push_back(uint32_t(out.next_id++));
+    out.source_vertex.push_back(DecodedFrame::kNoSource);
+  }
+  if (frame.strip_triangles != 0) {
+    if (mesh.triangles.size() + remainder.size() + frame.strip_triangles > max_elements)
       return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
-                            " vertices or triangles");
-    if (frame.weld_radius != 0) {
-      // `mesh` is the reused region so far: its positions and triangles, canonical.
-      auto weld = weld_to_candidates(mesh, boundary_vertices(boundary), rem->mesh.positions,
-                                     weld_radius(step, frame.weld_radius), frame.weld_exceptions);
-      if (!weld.ok()) return weld.status().with_context("predicted frame remainder");
-      rem->values = std::move(*weld);
-    }
-    std::vector<uint32_t> index(nr);
-    mesh.positions.reserve(reused + nr);
-    for (size_t i = 0; i < nr; ++i) {
-      const uint32_t weld = rem->values[i];
-      if (weld > reused)
-        return corrupt_stream("predicted frame: weld value " + std::to_string(weld) + " but " +
-                              std::to_string(reused) + " reused vertices");
-      if (weld > 0) {
-        index[i] = weld - 1;
-        continue;
-      }
-      index[i] = uint32_t(mesh.positions.size());
-      mesh.positions.push_back(rem->mesh.positions[i]);
-      if (out.next_id > UINT32_MAX)
-        return limit_exceeded("predicted frame: more than 2^32 vertex ids in one group");
-      out.vertex_ids.push_back(uint32_t(out.next_id++));
-      out.source_vertex.push_back(DecodedFrame::kNoSource);
-    }
-    remainder.reserve(rem->mesh.triangle_count());
-    for (const Triangle& t : rem->mesh.triangles)
-      remainder.push_back({index[t[0]], index[t[1]], index[t[2]]});
+                            " triangles with the strip");
+    const StripRegion strip_region{uint32_t(mesh.positions.size()), boundary, remainder};
+    auto strip = decode_strip(strip_region, frame.strip_triangles, frame.strip);
+    if (!strip.ok()) return strip.status();
+    remainder.insert(remainder.end(), strip->begin(), strip->end());
   }
   std::vector<Triangle> fill;
   if (frame.derived_fill) {
@@ -1133,6 +1186,16 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
 }
 
 }  // namespace
+
+StatusOr<OutputRemainder> output_remainder(const PredictedFrame& coded, const Mesh& reused,
+                                           double step, uint64_t max_elements) {
+  OutputRemainder out;
+  const ReusedEdges edges = reused_edges(reused.triangles, reused.vertex_count());
+  MC_ASSIGN_OR_RETURN(out.triangles, resolve_remainder(coded, reused, edges.boundary, step,
+                                                       max_elements, out.new_positions));
+  out.reused_boundary = edges.boundary;
+  return out;
+}
 
 StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
                                                const Mesh& reference, uint64_t max_elements,

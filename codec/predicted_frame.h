@@ -91,6 +91,11 @@ struct PredictedFrame {
   // region; the decoder derives them by the fill rule (payload Flags bit 2, format 1.4,
   // codec/seam_fill.h). Valid with or without a remainder.
   bool derived_fill = false;
+  // The strip (payload Flags bit 3, format 1.5, codec/seam_strip.h): remainder triangles coded
+  // as references to the decoded frame's vertices instead of in the Draco remainder, and the
+  // range-coded bytes that hold them. Valid with or without a remainder.
+  uint32_t strip_triangles = 0;
+  std::vector<uint8_t> strip;
 };
 
 // The geometry both sides derive from the reference and the labels.
@@ -135,9 +140,11 @@ inline constexpr uint16_t kMinorRangeCodedResiduals = 2;
 inline constexpr uint16_t kMinorPositionWelds = 3;
 // The first format minor version whose decoders derive the seam fill (codec/seam_fill.h).
 inline constexpr uint16_t kMinorDerivedFill = 4;
+// The first format minor version with a coded strip (codec/seam_strip.h).
+inline constexpr uint16_t kMinorCodedStrip = 5;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 4 when its seam fill is derived, else 3 when its remainder is welded by position,
+// frame): 5 when it has a coded strip, else 4 when its seam fill is derived, else 3 when its remainder is welded by position,
 // else 2 when its residuals are range-coded, else 1. The encoder passes it to the container writer, which stamps the stream
 // with the newest minor its frames need.
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
@@ -188,6 +195,19 @@ struct WeldedRemainder {
 StatusOr<WeldedRemainder> encode_welded_remainder(const Mesh& mesh, std::span<const uint32_t> weld,
                                                   const Mesh& reused, double step,
                                                   const KeyframeSettings& settings);
+
+// A remainder as the decoding process outputs it, for an encoder that codes a strip against
+// it: the positions of its new vertices (output indices reused + i, in Draco's decoded order)
+// and its triangles with output corners. `reused` is the reused region as decoded (canonical
+// positions and triangles); `coded` holds the remainder's fields (remainder, weld radius and
+// exceptions).
+struct OutputRemainder {
+  std::vector<Vec3f> new_positions;
+  std::vector<Triangle> triangles;
+  std::vector<uint64_t> reused_boundary;  // the reused region's boundary edges, as the strip's
+};
+StatusOr<OutputRemainder> output_remainder(const PredictedFrame& coded, const Mesh& reused,
+                                           double step, uint64_t max_elements);
 
 // Payload bytes <-> PredictedFrame. The residual stream is predicted from already decoded
 // neighbours, so both need the reference. parse_predicted_frame() treats the bytes as

@@ -37,6 +37,7 @@ struct Options {
   std::string seeding = "identity";
   std::string patches = "auto";
   bool errors = true;
+  bool strip = true;
   double fps = 0.0;
   int threads = 0;
   bool quiet = false;
@@ -137,6 +138,7 @@ Status run(const Options& o) {
   po.component_reuse = o.patches != "matcher";
   po.matcher_reuse = o.patches != "components";
   po.same_connectivity = o.patches == "auto";
+  po.coded_strip = o.strip;
   MatcherPredictor predictor(po);
   if (!o.intra) eo.predictor = &predictor;
   if (o.fps < 0) return invalid_argument("--fps must be positive");
@@ -206,6 +208,7 @@ Status run(const Options& o) {
                             {"seam_triangles", ps.seam_triangles},
                             {"seam_splits", ps.seam_splits},
                             {"derived_fill", ps.derived_fill},
+                            {"strip_triangles", ps.strip_triangles},
                             {"reused_triangles", ps.reused_triangles},
                             {"rounds", ps.rounds},
                             {"planned_hausdorff_rel", ps.hausdorff_rel},
@@ -303,6 +306,8 @@ int main(int argc, char** argv) {
                  "matching, ch. 4-5) or auto (components, then the matcher where they leave a "
                  "remainder)")
       ->capture_default_str();
+  app.add_flag("!--no-strip", o.strip,
+               "keep the seam strip in the Draco remainder (format 1.4 payloads)");
   app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
   app.add_option("--threads", o.threads,

@@ -6,6 +6,7 @@ mc_add_test(NAME golden_test SOURCES golden_test.cpp LIBS mc_codec)
 mc_add_test(NAME predicted_frame_test SOURCES predicted_frame_test.cpp LIBS mc_codec)
 mc_add_test(NAME residual_coder_test SOURCES residual_coder_test.cpp LIBS mc_codec)
 mc_add_test(NAME seam_fill_test SOURCES seam_fill_test.cpp LIBS mc_codec)
+mc_add_test(NAME seam_strip_test SOURCES seam_strip_test.cpp LIBS mc_codec)
 if(MC_BUILD_MATCHER)
   mc_add_test(NAME predictor_test SOURCES predictor_test.cpp
     LIBS mc_predict mc_codec mc_matcher mc_corpus)

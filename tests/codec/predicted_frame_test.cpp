@@ -188,8 +188,8 @@ TEST(PredictedFrame, ZeroDeltasCostAlmostNothing) {
 }
 
 // Flags: bit 0 (range-coded residuals) is valid from format 1.2 on, bit 1 (position welds)
-// from 1.3 on; bits 2-7 are reserved (corrupt) unless the stream is newer than this decoder
-// (unsupported version).
+// from 1.3 on, bit 2 (derived fill) from 1.4 on, bit 3 (coded strip) from 1.5 on; bits 4-7 are
+// reserved (corrupt) unless the stream is newer than this decoder (unsupported version).
 TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
   const Fixture f = make_fixture();
   const Mesh& ref = f.reference.mesh;
@@ -217,8 +217,9 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
-      if (bit == 1 || bit == 2) continue;  // known to this decoder (bit 1's field then
-                                           // misreads: corrupt; bit 2 is a derived fill)
+      if (bit >= 1 && bit <= 3) continue;  // known to this decoder (bits 1 and 3 bring a
+                                           // field that then misreads: corrupt; bit 2 is a
+                                           // derived fill)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
           << newer.status().to_string();

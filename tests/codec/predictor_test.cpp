@@ -262,7 +262,7 @@ struct TvmcPrediction {
 };
 
 void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out,
-                                int threads = 0) {
+                                int threads = 0, bool coded_strip = true) {
   char name[32];
   std::snprintf(name, sizeof name, "mesh_%04d.obj", index - 1);
   auto previous = read_mesh(dir + name);
@@ -277,6 +277,7 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
   PredictorOptions options;
   options.match.threads = threads;
+  options.coded_strip = coded_strip;
   MatcherPredictor predictor(options);
   auto plan = predictor.predict(reference, *frame, settings, 0);
   ASSERT_TRUE(plan.ok()) << plan.status().to_string();
@@ -341,12 +342,13 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
 // them by the fill rule (codec/seam_fill.h). tvmc-collision frame 45 from a keyframe of frame
 // 44 has a seam with a fill: its payload sets Flags bit 2, and decodes closed and within the
 // bound; the same plan with the bit cleared decodes with holes where the fill goes, so the
-// fill is in no coded triangle.
+// fill is in no coded triangle. (Without the coded strip, so that the payload is a 1.4 one.)
 TEST(Predictor, SeamFillIsLeftToTheDecoder) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   TvmcPrediction p;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &p));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &p, 0, false));
+  EXPECT_EQ(p.stats.strip_triangles, 0u);
   EXPECT_TRUE(p.stats.derived_fill);
   ASSERT_FALSE(p.payload.empty());
   EXPECT_EQ(p.payload[0] & 0x04, 0x04);
@@ -361,6 +363,43 @@ TEST(Predictor, SeamFillIsLeftToTheDecoder) {
   ASSERT_TRUE(holes.ok()) << holes.status().to_string();
   EXPECT_LT(holes->mesh.triangle_count(), p.decoded.mesh.triangle_count());
   EXPECT_FALSE(test::every_edge_twice(holes->mesh));
+}
+
+// Format 1.5: the remainder triangles that touch the reused region are coded as a strip of
+// references to decoded vertices (codec/seam_strip.h), so their welded points leave the Draco
+// remainder. tvmc-collision frame 45 from a keyframe of frame 44: the payload sets Flags bit 3,
+// decodes closed, manifold and within the bound, and is smaller than the same frame planned
+// without the strip; the strip triangles are in the decoded frame and in no Draco triangle
+// (without them the decoded frame is open).
+TEST(Predictor, SeamStripIsCodedAgainstDecodedVertices) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  TvmcPrediction with, without;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &with));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &without, 0, false));
+  EXPECT_GT(with.stats.strip_triangles, 0u);
+  ASSERT_FALSE(with.payload.empty());
+  EXPECT_EQ(with.payload[0] & 0x08, 0x08);
+  EXPECT_EQ(predicted_payload_minor(with.payload), kMinorCodedStrip);
+  EXPECT_EQ(predicted_payload_minor(without.payload), kMinorDerivedFill);
+  EXPECT_LT(with.payload.size(), without.payload.size());
+  expect_closed_within_bound(with, 45);
+  auto frame = parse_predicted_frame(with.payload, with.reference.mesh, uint64_t(1) << 28);
+  ASSERT_TRUE(frame.ok()) << frame.status().to_string();
+  EXPECT_EQ(frame->strip_triangles, with.stats.strip_triangles);
+  frame->strip_triangles = 0;
+  frame->strip.clear();
+  frame->derived_fill = false;
+  auto open = reconstruct_predicted(with.reference, *frame, KeyframeSettings().quantization_bits,
+                                    uint64_t(1) << 28);
+  ASSERT_TRUE(open.ok()) << open.status().to_string();
+  EXPECT_FALSE(test::every_edge_twice(open->mesh));
+  // A decoder of format 1.4 stops on it; in a stream that says 1.4 it is corrupt.
+  EXPECT_EQ(check_payload_flags(with.payload[0], 5, 4).code(), StatusCode::kUnsupportedVersion);
+  EXPECT_EQ(parse_predicted_frame(with.payload, with.reference.mesh, uint64_t(1) << 28, 4)
+                .status()
+                .code(),
+            StatusCode::kCorruptStream);
 }
 
 // The planner's closest-point queries run in parallel (matcher threads, 0: all cores); the
