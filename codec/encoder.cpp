@@ -51,7 +51,7 @@ struct Encoder::Candidate {
   std::vector<uint8_t> payload;
   DecodedFrame decoded;
   uint32_t patches = 0, reused_triangles = 0;
-  uint64_t remainder_bytes = 0, predicted_bytes = 0;
+  uint64_t remainder_bytes = 0, strip_bytes = 0, predicted_bytes = 0;
   uint32_t weld_radius = 0, weld_exceptions = 0;
   std::string keyframe_reason;
   double encode_seconds = 0, decode_seconds = 0;
@@ -138,6 +138,7 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   pred.encode_seconds = seconds_since(start) + keyframe_seconds;
   key.predicted_bytes = pred.payload.size();
   key.remainder_bytes = plan->remainder.size();
+  key.strip_bytes = plan->strip.size();
   if (pred.payload.size() >= useful_below(key.payload)) {
     key.keyframe_reason = "smaller";
     return write(frame, key, draco_bytes, stats);
@@ -151,6 +152,7 @@ Status Encoder::add_frame(const Mesh& frame, FrameStats* stats) {
   pred.patches = uint32_t(plan->patches.size());
   for (uint32_t l : plan->labels) pred.reused_triangles += l != 0;
   pred.remainder_bytes = plan->remainder.size();
+  pred.strip_bytes = plan->strip.size();
   pred.weld_radius = plan->weld_radius;
   pred.weld_exceptions = uint32_t(plan->weld_exceptions.size());
   pred.predicted_bytes = pred.payload.size();
@@ -187,6 +189,7 @@ Status Encoder::write(const Mesh& frame, Candidate& chosen, uint64_t draco_bytes
     stats->reused_triangles = chosen.reused_triangles;
     stats->reused_area_fraction = leading_area_fraction(last_.mesh, chosen.reused_triangles);
     stats->remainder_bytes = chosen.remainder_bytes;
+    stats->strip_bytes = chosen.strip_bytes;
     stats->weld_radius = chosen.weld_radius;
     stats->weld_exceptions = chosen.weld_exceptions;
     stats->predicted_bytes = chosen.predicted_bytes;

@@ -72,6 +72,7 @@ struct FrameStats {
   uint32_t reused_triangles = 0;       // decoded triangles that are moved reference triangles
   double reused_area_fraction = 0.0;   // their share of the decoded frame's area
   uint64_t remainder_bytes = 0;        // the Draco remainder inside the payload
+  uint64_t strip_bytes = 0;            // the coded strip inside the payload (format 1.5)
   uint32_t weld_radius = 0;            // its welds: 0 by attribute (or no remainder), else by
                                        // position within this many step/256 (format 1.3)
   uint32_t weld_exceptions = 0;        // ... and the points where that rule is overridden

@@ -40,81 +40,100 @@ struct Least {
   }
 };
 
-// A set of directed edges (open addressing, linear probing, grown by doubling).
-class EdgeSet {
+// Directed edges with flags (open addressing, linear probing, at most half full).
+class EdgeTable {
  public:
-  bool contains(uint64_t k) const {
-    if (table_.empty()) return false;
-    for (size_t i = slot(k);; i = (i + 1) & (table_.size() - 1)) {
-      if (table_[i] == k) return true;
-      if (table_[i] == kEmpty) return false;
+  static constexpr uint8_t kStatic = 1, kAdded = 2;
+  uint8_t flags(uint64_t k) const {
+    if (keys_.empty()) return 0;
+    for (size_t i = slot(k);; i = (i + 1) & (keys_.size() - 1)) {
+      if (keys_[i] == k) return flags_[i];
+      if (keys_[i] == kEmpty) return 0;
     }
   }
-  // True if `k` was not there.
-  bool insert(uint64_t k) {
-    if (2 * (size_ + 1) > table_.size()) grow();
-    for (size_t i = slot(k);; i = (i + 1) & (table_.size() - 1)) {
-      if (table_[i] == k) return false;
-      if (table_[i] == kEmpty) {
-        table_[i] = k;
+  // Sets `flag` on k; true if k did not have it.
+  bool set(uint64_t k, uint8_t flag) {
+    if (2 * (size_ + 1) > keys_.size()) rehash(keys_.empty() ? 64 : 2 * keys_.size());
+    for (size_t i = slot(k);; i = (i + 1) & (keys_.size() - 1)) {
+      if (keys_[i] == kEmpty) {
+        keys_[i] = k;
+        flags_[i] = flag;
         ++size_;
         return true;
       }
+      if (keys_[i] == k) {
+        const bool had = (flags_[i] & flag) != 0;
+        flags_[i] = uint8_t(flags_[i] | flag);
+        return !had;
+      }
     }
+  }
+  // Room for `n` edges without growing.
+  void reserve(size_t n) {
+    size_t size = 64;
+    while (size < 2 * (n + 1)) size *= 2;
+    if (size > keys_.size()) rehash(size);
   }
 
  private:
   static constexpr uint64_t kEmpty = UINT64_MAX;  // no edge has two corners at 2^32 - 1
   size_t slot(uint64_t k) const {
-    return size_t((k * 0x9E3779B97F4A7C15ull) >> (64 - std::countr_zero(table_.size())));
+    return size_t((k * 0x9E3779B97F4A7C15ull) >> (64 - std::countr_zero(keys_.size())));
   }
-  void grow() {
-    std::vector<uint64_t> old = std::move(table_);
-    table_.assign(old.empty() ? 64 : 2 * old.size(), kEmpty);
+  void rehash(size_t size) {
+    std::vector<uint64_t> old_keys = std::move(keys_);
+    std::vector<uint8_t> old_flags = std::move(flags_);
+    keys_.assign(size, kEmpty);
+    flags_.assign(size, 0);
     size_ = 0;
-    for (uint64_t k : old)
-      if (k != kEmpty) insert(k);
+    for (size_t i = 0; i < old_keys.size(); ++i)
+      if (old_keys[i] != kEmpty) set(old_keys[i], old_flags[i]);
   }
-  std::vector<uint64_t> table_;
+  std::vector<uint64_t> keys_;
+  std::vector<uint8_t> flags_;
   size_t size_ = 0;
 };
 
 // The directed edges the decoder has (spec/FORMAT.md "Strip coding"): the static ones (the
-// reused boundary and every edge of the remainder's triangles), as each vertex's sorted
-// distinct out- and in-neighbours, and those of the strip triangles decoded so far.
+// reused boundary and every edge of the remainder's triangles) and those of the strip
+// triangles decoded so far, in one table, and at each vertex a list of its out- and in-edges
+// that can be open (the static ones whose reverse is not static, and the added ones).
 class StripEdges {
  public:
   // The region's edges are between vertices below its vertex_count (both callers' output
-  // corners are).
+  // corners are). The table is made large enough for the strip's edges too, so that it rarely
+  // grows (measured: fastest on tvmc-collision's strips).
   explicit StripEdges(const StripRegion& region) : n_(region.vertex_count) {
-    std::vector<std::array<uint32_t, 2>> edges;
-    edges.reserve(region.reused_boundary.size() + 3 * region.remainder.size());
-    for (uint64_t e : region.reused_boundary) edges.push_back({uint32_t(e >> 32), uint32_t(e)});
+    std::vector<uint64_t> distinct;
+    distinct.reserve(region.reused_boundary.size() + 3 * region.remainder.size());
+    edges_.reserve(2 * distinct.capacity());
+    nodes_.reserve(2 * distinct.capacity());
+    auto add_static = [&](uint32_t a, uint32_t b) {
+      if (a < n_ && b < n_ && edges_.set(key(a, b), EdgeTable::kStatic))
+        distinct.push_back(key(a, b));
+    };
+    for (uint64_t e : region.reused_boundary) add_static(uint32_t(e >> 32), uint32_t(e));
     for (const Triangle& t : region.remainder)
-      for (int k = 0; k < 3; ++k) edges.push_back({t[size_t(k)], t[size_t((k + 1) % 3)]});
-    std::erase_if(edges, [&](const auto& e) { return e[0] >= n_ || e[1] >= n_; });
-    out_ = Adjacency(edges, n_, 0);
-    in_ = Adjacency(edges, n_, 1);
-    budget_ = kStripWorkBase + kStripWorkFactor * out_.distinct;
-    added_out_.assign(n_, kNil);
-    added_in_.assign(n_, kNil);
+      for (int k = 0; k < 3; ++k) add_static(t[size_t(k)], t[size_t((k + 1) % 3)]);
+    budget_ = kStripWorkBase + kStripWorkFactor * uint64_t(distinct.size());
+    out_.assign(n_, kNil);
+    in_.assign(n_, kNil);
+    // Only a static edge whose reverse is not static can ever be open.
+    for (uint64_t e : distinct)
+      if (edges_.flags(e << 32 | e >> 32) == 0) link(uint32_t(e >> 32), uint32_t(e));
   }
 
   // Each triangle added raises the work bound by kStripWorkFactor x its three edges.
   void add(const Triangle& t) {
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-      if (!added_.insert(key(a, b))) continue;
-      nodes_.push_back({b, added_out_[a]});
-      added_out_[a] = uint32_t(nodes_.size() - 1);
-      nodes_.push_back({a, added_in_[b]});
-      added_in_[b] = uint32_t(nodes_.size() - 1);
+      if (edges_.set(key(a, b), EdgeTable::kAdded)) link(a, b);
     }
     budget_ += 3 * kStripWorkFactor;
   }
 
   bool present(uint32_t a, uint32_t b) const {
-    return out_.has(a, b) || added_.contains(key(a, b));
+    return edges_.flags(key(a, b)) != 0;
   }
   // An edge whose reverse nobody has: a triangle may still take its other side.
   bool open(uint32_t a, uint32_t b) const { return present(a, b) && !present(b, a); }
@@ -124,10 +143,12 @@ class StripEdges {
   // without a, b and repeats; the first kCandidates of those. False past the work bound.
   bool candidates(uint32_t a, uint32_t b, std::vector<uint32_t>& out) {
     Least ends, starts;
-    auto other = [&](uint32_t x) { return x != a && x != b; };
-    if (!least(a, out_, added_out_, ends, [&](uint32_t x) { return other(x) && open(a, x); }))
+    // Every scanned edge is present: it is open when its reverse is not.
+    if (!least(a, out_, ends,
+               [&](uint32_t x) { return x != b && !present(x, a); }))
       return false;
-    if (!least(b, in_, added_in_, starts, [&](uint32_t x) { return other(x) && open(x, b); }))
+    if (!least(b, in_, starts,
+               [&](uint32_t x) { return x != a && !present(b, x); }))
       return false;
     join(ends, starts, out);
     return true;
@@ -138,9 +159,9 @@ class StripEdges {
   // edges a -> b, without a and repeats; the first kCandidates of those.
   bool second_candidates(uint32_t a, std::vector<uint32_t>& out) {
     Least starts, ends;
-    if (!least(a, in_, added_in_, starts, [&](uint32_t x) { return x != a && open(x, a); }))
+    if (!least(a, in_, starts, [&](uint32_t x) { return !present(a, x); }))
       return false;
-    if (!least(a, out_, added_out_, ends, [&](uint32_t x) { return x != a && open(a, x); }))
+    if (!least(a, out_, ends, [&](uint32_t x) { return !present(x, a); }))
       return false;
     join(starts, ends, out);
     return true;
@@ -148,28 +169,6 @@ class StripEdges {
 
  private:
   static constexpr uint32_t kNil = UINT32_MAX;
-  // Each vertex's distinct neighbours along the edges, from end `side` to the other, sorted.
-  struct Adjacency {
-    std::vector<uint32_t> offsets, ends, items;
-    uint64_t distinct = 0;
-    Adjacency() = default;
-    Adjacency(std::span<const std::array<uint32_t, 2>> edges, uint32_t n, int side)
-        : offsets(size_t(n) + 1, 0), ends(n), items(edges.size()) {
-      for (const auto& e : edges) ++offsets[e[size_t(side)] + 1];
-      for (uint32_t v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
-      std::vector<uint32_t> at(offsets.begin(), offsets.end() - 1);
-      for (const auto& e : edges) items[at[e[size_t(side)]]++] = e[size_t(1 - side)];
-      for (uint32_t v = 0; v < n; ++v) {
-        auto first = items.begin() + offsets[v], last = items.begin() + offsets[v + 1];
-        std::sort(first, last);
-        ends[v] = uint32_t(std::unique(first, last) - items.begin());
-        distinct += ends[v] - offsets[v];
-      }
-    }
-    bool has(uint32_t v, uint32_t x) const {
-      return std::binary_search(items.begin() + offsets[v], items.begin() + ends[v], x);
-    }
-  };
   struct Node {
     uint32_t x, next;
   };
@@ -183,16 +182,20 @@ class StripEdges {
           out.push_back(list->v[size_t(i)]);
   }
 
-  // The kCandidates least distinct neighbours x of v that `keep` accepts: every static and
-  // added edge at v is scanned, one unit of work each.
+  // Files a -> b in a's list of out-edges and b's list of in-edges.
+  void link(uint32_t a, uint32_t b) {
+    nodes_.push_back({b, out_[a]});
+    out_[a] = uint32_t(nodes_.size() - 1);
+    nodes_.push_back({a, in_[b]});
+    in_[b] = uint32_t(nodes_.size() - 1);
+  }
+
+  // The kCandidates least distinct neighbours x of v that `keep` accepts, over the edges in v's
+  // list (`heads`: out_ or in_): every static edge at v whose reverse is not static (no other can
+  // ever be open) and every added edge at v, one unit of work each.
   template <class Keep>
-  bool least(uint32_t v, const Adjacency& adjacency, const std::vector<uint32_t>& added,
-             Least& out, Keep keep) {
-    for (uint32_t k = adjacency.offsets[v]; k < adjacency.ends[v]; ++k) {
-      if (!spend()) return false;
-      if (keep(adjacency.items[k])) out.offer(adjacency.items[k]);
-    }
-    for (uint32_t k = added[v]; k != kNil; k = nodes_[k].next) {
+  bool least(uint32_t v, const std::vector<uint32_t>& heads, Least& out, Keep keep) {
+    for (uint32_t k = heads[v]; k != kNil; k = nodes_[k].next) {
       if (!spend()) return false;
       if (keep(nodes_[k].x)) out.offer(nodes_[k].x);
     }
@@ -201,9 +204,8 @@ class StripEdges {
   bool spend() { return work_++ < budget_; }
 
   uint32_t n_;
-  Adjacency out_, in_;
-  EdgeSet added_;
-  std::vector<uint32_t> added_out_, added_in_;  // each vertex's first added node, or kNil
+  EdgeTable edges_;
+  std::vector<uint32_t> out_, in_;  // each vertex's first node of out- and in-edges, or kNil
   std::vector<Node> nodes_;
   uint64_t work_ = 0, budget_ = 0;
 };
@@ -235,6 +237,15 @@ struct DecodeIo {
   uint32_t bypass(uint32_t, int width) { return coder.decode_bypass(width); }
 };
 
+// The edges of a triangle that are open, by the corner each starts at, ascending.
+struct OpenEdges {
+  std::array<int, 3> k{};
+  int n = 0;
+  bool empty() const { return n == 0; }
+  size_t size() const { return size_t(n); }
+  int operator[](size_t i) const { return k[i]; }
+};
+
 // What the encoder wants coded next: the open edge of the previous triangle it attaches to
 // (an index into its open edges, or -1 for a fresh triangle) and the triangle, rotated as it
 // is coded.
@@ -251,17 +262,17 @@ class StripCoder {
         width_(index_width(region.vertex_count)) {}
 
   // The open edges of the last triangle coded (none before the first).
-  std::vector<int> open() const {
-    std::vector<int> out;
+  OpenEdges open() const {
+    OpenEdges out;
     if (!previous_) return out;
     for (int k = 0; k < 3; ++k)
       if (edges_.open((*previous_)[size_t(k)], (*previous_)[size_t((k + 1) % 3)]))
-        out.push_back(k);
+        out.k[size_t(out.n++)] = k;
     return out;
   }
 
   // Codes one triangle (`want` from the encoder; the decoder's is ignored) and returns it.
-  StatusOr<Triangle> code(const std::vector<int>& open, const Want& want) {
+  StatusOr<Triangle> code(const OpenEdges& open, const Want& want) {
     const bool attached =
         !open.empty() && io_.bit(models_.attach[open.size() - 1], want.attach >= 0);
     Triangle t;
@@ -377,7 +388,7 @@ StatusOr<CodedStrip> encode_strip(const StripRegion& region, std::span<const Tri
   std::vector<bool> done(strip.size(), false);
   size_t next_start = 0;
   for (size_t coded = 0; coded < strip.size(); ++coded) {
-    const std::vector<int> open = coder.open();
+    const OpenEdges open = coder.open();
     // Attach to the previous triangle's first open edge that an uncoded triangle takes.
     Want want;
     uint32_t next = 0;

@@ -186,6 +186,7 @@ Status run(const Options& o) {
                       {"patches", stats.patches},
                       {"reused_triangles", stats.reused_triangles},
                       {"remainder_bytes", stats.remainder_bytes},
+                      {"strip_bytes", stats.strip_bytes},
                       {"weld_radius", stats.weld_radius},
                       {"weld_exceptions", stats.weld_exceptions},
                       {"encode_ms", stats.encode_seconds * 1e3},
