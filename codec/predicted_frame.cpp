@@ -94,17 +94,17 @@ ReusedEdges reused_edges(std::span<const Triangle> triangles, size_t vertices) {
     });
   }
   out.offsets.assign(vertices + 1, 0);
-  std::vector<uint32_t> mark(vertices, kNone), at(vertices, 0);
+  // Per earlier end: the last vertex that met it (high half) and where that edge was kept.
+  std::vector<uint64_t> seen(vertices, uint64_t(kNone) << 32);
   uint32_t kept = 0;
   for (uint32_t i = 0; i < vertices; ++i) {
     for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
       const uint32_t j = items[k];
-      if (mark[j] == i) {
-        out.single[at[j]] = 0;
+      if (uint32_t(seen[j] >> 32) == i) {
+        out.single[uint32_t(seen[j])] = 0;
         continue;
       }
-      mark[j] = i;
-      at[j] = kept;
+      seen[j] = uint64_t(i) << 32 | kept;
       out.single[kept] = out.single[k];  // the first occurrence's direction (k >= kept)
       items[kept++] = j;
     }
