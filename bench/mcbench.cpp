@@ -50,6 +50,7 @@ struct Options {
   uint32_t gop = 30;
   double max_error = 1e-3;
   double residual_slack = mc::PredictorOptions().residual_slack;
+  bool strip = true;  // the coded strip (format 1.5)
   std::string json_path;
   std::vector<std::string> sequences;
 };
@@ -170,6 +171,7 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   PredictorOptions po;
   po.max_error = opt.max_error;
   po.residual_slack = opt.residual_slack;
+  po.coded_strip = opt.strip;
   MatcherPredictor predictor(po);
   if (!opt.intra) eo.predictor = &predictor;
   fmt::MemorySink sink;
@@ -457,6 +459,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.5, 8.0));
   app.add_option("--max-error", opt.max_error,
                  "largest Hausdorff distance of a predicted frame, relative to the diagonal");
+  app.add_flag("!--no-strip", opt.strip,
+               "keep the seam strip in the Draco remainder (format 1.4 payloads)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

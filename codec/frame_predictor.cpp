@@ -98,9 +98,13 @@ std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestP
   return hits;
 }
 
-// In parallel over the triangles; a maximum, so the same on any number of threads.
+// In parallel over the triangles; a maximum, so the same on any number of threads. A triangle
+// before `first_seam` whose coarse grid comes within `refine_above` of the bound is measured
+// on the fine grid too: the largest distance of a reused region lies between the grid points of
+// the triangles nearest the bound (static30 frame 9 of session 10: coarse grid and samples
+// below 0.99x the bound, 1.023x it with 400,000 samples).
 double largest_grid_distance(const Surface& from, const match::ClosestPointFinder& to,
-                             size_t first_seam, int threads) {
+                             size_t first_seam, int threads, double refine_above) {
   double largest = 0.0;
   std::mutex largest_mutex;
   parallel_ranges(
@@ -109,9 +113,12 @@ double largest_grid_distance(const Surface& from, const match::ClosestPointFinde
         double out = 0.0;
         for (size_t f = begin; f < end; ++f) {
           const match::Tri& t = from.triangles[f];
-          out = std::max(
-              out, triangle_distance(from.positions[t[0]], from.positions[t[1]],
-                                     from.positions[t[2]], to, f < first_seam ? kGrid : kSeamGrid));
+          const Vec3 &a = from.positions[t[0]], &b = from.positions[t[1]],
+                     &c = from.positions[t[2]];
+          double d = triangle_distance(a, b, c, to, f < first_seam ? kGrid : kSeamGrid);
+          if (f < first_seam && d > refine_above)
+            d = std::max(d, triangle_distance(a, b, c, to, kSeamGrid));
+          out = std::max(out, d);
         }
         const std::lock_guard<std::mutex> lock(largest_mutex);
         largest = std::max(largest, out);
@@ -305,7 +312,13 @@ constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error
 constexpr const char* kNotSmaller =
     "the remainder alone grew as large as a predicted frame may be (--predicted-limit x the "
     "keyframe)";
-constexpr double kSampledMargin = 0.99;
+// A plan's measured Hausdorff distance must stay under this fraction of the bound: samples and
+// grids underestimate it by up to 4% (spec/MATCHING.md "Checks", "Margin, session 10": 0.99
+// let static30 frames reach 1.002e-3 and 1.023e-3 by 400,000 samples).
+constexpr double kSampledMargin = 0.97;
+// Triangles whose coarse grid comes within this fraction of the bound are checked on the fine
+// grid (largest_grid_distance()).
+constexpr double kRefineFraction = 0.8;
 
 Status Planner::prepare() {
   R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
@@ -1698,9 +1711,10 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
     MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
     const int threads = thread_count(options_.match.threads);
-    const double small_max =
-        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads),
-                 largest_grid_distance(T_, d_finder, T_.triangle_count(), threads));
+    const double refine_above = kRefineFraction * options_.max_error * diag_;
+    const double small_max = std::max(
+        largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above),
+        largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);

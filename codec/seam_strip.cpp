@@ -132,9 +132,7 @@ class StripEdges {
     budget_ += 3 * kStripWorkFactor;
   }
 
-  bool present(uint32_t a, uint32_t b) const {
-    return edges_.flags(key(a, b)) != 0;
-  }
+  bool present(uint32_t a, uint32_t b) const { return edges_.flags(key(a, b)) != 0; }
   // An edge whose reverse nobody has: a triangle may still take its other side.
   bool open(uint32_t a, uint32_t b) const { return present(a, b) && !present(b, a); }
 
@@ -144,12 +142,8 @@ class StripEdges {
   bool candidates(uint32_t a, uint32_t b, std::vector<uint32_t>& out) {
     Least ends, starts;
     // Every scanned edge is present: it is open when its reverse is not.
-    if (!least(a, out_, ends,
-               [&](uint32_t x) { return x != b && !present(x, a); }))
-      return false;
-    if (!least(b, in_, starts,
-               [&](uint32_t x) { return x != a && !present(b, x); }))
-      return false;
+    if (!least(a, out_, ends, [&](uint32_t x) { return x != b && !present(x, a); })) return false;
+    if (!least(b, in_, starts, [&](uint32_t x) { return x != a && !present(b, x); })) return false;
     join(ends, starts, out);
     return true;
   }
@@ -159,10 +153,8 @@ class StripEdges {
   // edges a -> b, without a and repeats; the first kCandidates of those.
   bool second_candidates(uint32_t a, std::vector<uint32_t>& out) {
     Least starts, ends;
-    if (!least(a, in_, starts, [&](uint32_t x) { return !present(a, x); }))
-      return false;
-    if (!least(a, out_, ends, [&](uint32_t x) { return !present(x, a); }))
-      return false;
+    if (!least(a, in_, starts, [&](uint32_t x) { return !present(a, x); })) return false;
+    if (!least(a, out_, ends, [&](uint32_t x) { return !present(x, a); })) return false;
     join(starts, ends, out);
     return true;
   }
@@ -258,7 +250,9 @@ template <class Io>
 class StripCoder {
  public:
   StripCoder(const StripRegion& region, Io io)
-      : edges_(region), io_(std::move(io)), n_(region.vertex_count),
+      : edges_(region),
+        io_(std::move(io)),
+        n_(region.vertex_count),
         width_(index_width(region.vertex_count)) {}
 
   // The open edges of the last triangle coded (none before the first).

@@ -17,7 +17,7 @@ namespace {
 // ring. Neighbouring rings are joined by a band of triangles (oriented outward), each band as
 // a zipper that advances on the ring whose next vertex is nearer in angle.
 struct Cylinder {
-  std::vector<uint32_t> first;           // first vertex of each ring
+  std::vector<uint32_t> first;               // first vertex of each ring
   std::vector<std::vector<Triangle>> bands;  // bands[j]: between rings j and j + 1
   uint32_t vertices = 0;
 };
@@ -146,16 +146,15 @@ TEST(SeamStrip, DamagedBytesFailCleanly) {
   };
   EXPECT_FALSE(expect_clean(coded->bytes, count + 1));
   for (size_t n = 0; n < coded->bytes.size(); ++n)
-    EXPECT_FALSE(expect_clean({coded->bytes.begin(), coded->bytes.begin() + std::ptrdiff_t(n)},
-                              count))
+    EXPECT_FALSE(
+        expect_clean({coded->bytes.begin(), coded->bytes.begin() + std::ptrdiff_t(n)}, count))
         << "truncated to " << n << " bytes";
   for (size_t i = 0; i < coded->bytes.size() * 8; ++i) {
     std::vector<uint8_t> flipped = coded->bytes;
     flipped[i / 8] = uint8_t(flipped[i / 8] ^ (1u << (i % 8)));
     expect_clean(flipped, count);
   }
-  EXPECT_EQ(decode_strip(b.region(), 0, coded->bytes).status().code(),
-            StatusCode::kCorruptStream);
+  EXPECT_EQ(decode_strip(b.region(), 0, coded->bytes).status().code(), StatusCode::kCorruptStream);
 }
 
 // The open-edge scans are bounded: a fan of strip triangles around a vertex that already has
