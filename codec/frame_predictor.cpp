@@ -988,7 +988,9 @@ size_t remainder_field_bytes(const PredictedFrame& f) {
 // other point claims that one (UINT32_MAX otherwise), by a hash grid of cell `radius`.
 std::vector<uint32_t> unique_points_near(std::span<const Vec3f> from, std::span<const Vec3f> points,
                                          double radius) {
-  auto cell = [&](const Vec3f& p, int a) { return int64_t(std::floor(double(p[size_t(a)]) / radius)); };
+  auto cell = [&](const Vec3f& p, int a) {
+    return int64_t(std::floor(double(p[size_t(a)]) / radius));
+  };
   auto cell_key = [](int64_t x, int64_t y, int64_t z) {
     return uint64_t(x & 0x1FFFFF) << 42 | uint64_t(y & 0x1FFFFF) << 21 | uint64_t(z & 0x1FFFFF);
   };
@@ -1712,9 +1714,9 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
     const int threads = thread_count(options_.match.threads);
     const double refine_above = kRefineFraction * options_.max_error * diag_;
-    const double small_max = std::max(
-        largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above),
-        largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above));
+    const double small_max =
+        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above),
+                 largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);

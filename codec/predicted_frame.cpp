@@ -854,8 +854,7 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
       return invalid_argument("predicted frame: weld exceptions not ascending by point");
   if ((frame.strip_triangles == 0) != frame.strip.empty())
     return invalid_argument("predicted frame: " + std::to_string(frame.strip_triangles) +
-                            " strip triangles in " + std::to_string(frame.strip.size()) +
-                            " bytes");
+                            " strip triangles in " + std::to_string(frame.strip.size()) + " bytes");
   const ReusedRegion region = reused_region(reference, frame.labels);
   const ReuseLayout& layout = region.layout;
   std::vector<uint32_t> first;

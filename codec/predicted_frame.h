@@ -144,9 +144,9 @@ inline constexpr uint16_t kMinorDerivedFill = 4;
 inline constexpr uint16_t kMinorCodedStrip = 5;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 5 when it has a coded strip, else 4 when its seam fill is derived, else 3 when its remainder is welded by position,
-// else 2 when its residuals are range-coded, else 1. The encoder passes it to the container writer, which stamps the stream
-// with the newest minor its frames need.
+// frame): 5 when it has a coded strip, else 4 when its seam fill is derived, else 3 when its
+// remainder is welded by position, else 2 when its residuals are range-coded, else 1. The encoder
+// passes it to the container writer, which stamps the stream with the newest minor its frames need.
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
 
 // The rule for a payload's Flags byte (spec/FORMAT.md, "Flags") as a decoder of format

@@ -41,8 +41,8 @@ struct GoldenVersion {
   const char* folder;
   uint16_t minor;
 };
-constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}, {"v1.3", 3},
-                                             {"v1.4", 4}, {"v1.5", 5}};
+constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2},
+                                             {"v1.3", 3}, {"v1.4", 4}, {"v1.5", 5}};
 
 std::string mesh_checksum(const Mesh& mesh) {
   uint32_t crc = fmt::crc32c(mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));

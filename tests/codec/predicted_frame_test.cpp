@@ -217,9 +217,10 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
-      if (bit >= 1 && bit <= 3) continue;  // known to this decoder (bits 1 and 3 bring a
-                                           // field that then misreads: corrupt; bit 2 is a
-                                           // derived fill)
+      if (bit >= 1 && bit <= 3)
+        continue;  // known to this decoder (bits 1 and 3 bring a
+                   // field that then misreads: corrupt; bit 2 is a
+                   // derived fill)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
           << newer.status().to_string();
