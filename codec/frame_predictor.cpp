@@ -988,8 +988,8 @@ size_t remainder_field_bytes(const PredictedFrame& f) {
 // other point claims that one (UINT32_MAX otherwise), by a hash grid of cell `radius`.
 std::vector<uint32_t> unique_points_near(std::span<const Vec3f> from, std::span<const Vec3f> points,
                                          double radius) {
-  auto cell = [&](const Vec3f& p, int a) {
-    return int64_t(std::floor(double(p[size_t(a)]) / radius));
+  auto cell = [&](const Vec3f& p, int a) {  // clamped: far cells may share a key, not overflow
+    return int64_t(std::clamp(std::floor(double(p[size_t(a)]) / radius), -1e15, 1e15));
   };
   auto cell_key = [](int64_t x, int64_t y, int64_t z) {
     return uint64_t(x & 0x1FFFFF) << 42 | uint64_t(y & 0x1FFFFF) << 21 | uint64_t(z & 0x1FFFFF);
