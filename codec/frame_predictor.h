@@ -34,9 +34,12 @@
 //      welded to reused vertices (so the decoded frame has no crack at the seam): by position
 //      (format 1.3: the strip vertices at the reused vertices' decoded positions, which the
 //      decoder's weld rule finds again) where a trial decode shows that the rule gives back
-//      exactly these welds, else by a weld attribute (codec/predicted_frame.h);
+//      exactly these welds, else by a weld attribute (codec/predicted_frame.h); leaves the
+//      fill to the decoder's fill rule where that gives it back (format 1.4), and codes the
+//      triangles with a welded corner as a strip against the decoded vertices where that is
+//      smaller (format 1.5, codec/seam_strip.h);
 //   6. decodes the plan and measures its Hausdorff distance to the new frame: above
-//      `max_error`, the residuals around the far places are rounded again, then the reuse
+//      0.97x `max_error` (samples and grids underestimate it), the residuals around the far places are rounded again, then the reuse
 //      around them is dropped and the frame planned again (a bounded number of rounds, the
 //      first ones dropping only around places above 0.95x the bound, twice as many rings deep
 //      where a place comes back near an earlier drop; a plan that failed
