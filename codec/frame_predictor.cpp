@@ -978,6 +978,25 @@ namespace {
 
 constexpr int kStripAttempts = 3;  // codings of the strip, each with fewer ambiguous points
 
+// The remainder made of `triangles` (corners into `rem`) alone: the points they use, in the order
+// they first use them, with their weld values.
+void keep_used(const Mesh& rem, std::span<const uint32_t> weld, std::vector<Triangle> triangles,
+               Mesh& kept, std::vector<uint32_t>& kept_weld) {
+  kept = Mesh();
+  kept_weld.clear();
+  std::vector<uint32_t> index(rem.vertex_count(), UINT32_MAX);
+  for (Triangle& t : triangles)
+    for (uint32_t& v : t) {
+      if (index[v] == UINT32_MAX) {
+        index[v] = uint32_t(kept.positions.size());
+        kept.positions.push_back(rem.positions[v]);
+        kept_weld.push_back(weld[v]);
+      }
+      v = index[v];
+    }
+  kept.triangles = std::move(triangles);
+}
+
 // A payload's bytes for a remainder's fields, near enough to choose between two codings.
 size_t remainder_field_bytes(const PredictedFrame& f) {
   return f.remainder.size() + f.strip.size() + 4 * f.weld_exceptions.size() +
@@ -1035,7 +1054,7 @@ std::vector<uint32_t> unique_points_near(std::span<const Vec3f> from, std::span<
 // decoded frame's vertices, and Draco codes the rest, so the strip's welded points drop out of
 // the Draco mesh. Taken when it makes the payload smaller; the new corners are found among the
 // decoded points by position (each must have exactly one decoded point within a quantization
-// step), and anything ambiguous keeps the whole remainder in Draco.
+// step), and the strip triangles at a point that is ambiguous go back into Draco.
 Status Planner::code_strip(const Mesh& rem, std::span<const uint32_t> weld, const Mesh& reused) {
   std::vector<uint8_t> on_core(rem.vertex_count(), 0), in_draco(rem.triangle_count(), 0);
   auto welded = [&](const Triangle& t) { return weld[t[0]] || weld[t[1]] || weld[t[2]]; };
@@ -1066,28 +1085,13 @@ Status Planner::code_strip(const Mesh& rem, std::span<const uint32_t> weld, cons
 
 Status Planner::try_strip(const Mesh& rem, std::span<const uint32_t> weld, const Mesh& reused,
                           std::span<const uint8_t> in_draco, std::vector<uint32_t>& unmapped) {
-  Mesh core;
-  std::vector<uint32_t> core_weld, core_index(rem.vertex_count(), UINT32_MAX);
-  std::vector<Triangle> strip;
-  for (size_t f = 0; f < rem.triangle_count(); ++f) {
-    const Triangle& t = rem.triangles[f];
-    if (!in_draco[f]) {
-      strip.push_back(t);
-      continue;
-    }
-    Triangle c;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t v = t[size_t(k)];
-      if (core_index[v] == UINT32_MAX) {
-        core_index[v] = uint32_t(core.positions.size());
-        core.positions.push_back(rem.positions[v]);
-        core_weld.push_back(weld[v]);
-      }
-      c[size_t(k)] = core_index[v];
-    }
-    core.triangles.push_back(c);
-  }
+  std::vector<Triangle> strip, in_core;
+  for (size_t f = 0; f < rem.triangle_count(); ++f)
+    (in_draco[f] ? in_core : strip).push_back(rem.triangles[f]);
   if (strip.empty()) return Status();
+  Mesh core;
+  std::vector<uint32_t> core_weld;
+  keep_used(rem, weld, std::move(in_core), core, core_weld);
   PredictedFrame trial;
   if (!core.triangles.empty()) {
     MC_ASSIGN_OR_RETURN(WeldedRemainder coded,
@@ -1109,16 +1113,8 @@ Status Planner::try_strip(const Mesh& rem, std::span<const uint32_t> weld, const
         needed.push_back(v);
         needed_at.push_back(rem.positions[v]);
       }
-  Vec3f lo = core.positions.empty() ? Vec3f{} : core.positions[0], hi = lo;
-  for (const Vec3f& p : core.positions)
-    for (int a = 0; a < 3; ++a) {
-      lo[size_t(a)] = std::min(lo[size_t(a)], p[size_t(a)]);
-      hi[size_t(a)] = std::max(hi[size_t(a)], p[size_t(a)]);
-    }
-  double side = 0.0;
-  for (int a = 0; a < 3; ++a) side = std::max(side, double(hi[size_t(a)]) - double(lo[size_t(a)]));
-  const double radius =
-      std::max(side / double((1 << settings_.quantization_bits) - 1), 1e-6 * diag_);
+  // Draco quantizes the core over its own box, at the residual step's rule (residual_step()).
+  const double radius = std::max(residual_step(core, settings_.quantization_bits), 1e-6 * diag_);
   const std::vector<uint32_t> point = unique_points_near(needed_at, decoded->new_positions, radius);
   for (size_t k = 0; k < point.size(); ++k)
     if (point[k] == UINT32_MAX) unmapped.push_back(needed[k]);
@@ -1181,19 +1177,9 @@ bool Planner::derive_fill(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
   std::sort(fill.begin(), fill.end());
   std::sort(derived.triangles.begin(), derived.triangles.end());
   if (derived.triangles != fill) return false;
-  // Keep the points the coded triangles use, in their order.
   Mesh kept;
-  std::vector<uint32_t> kept_weld, index(rem.vertex_count(), UINT32_MAX);
-  for (Triangle& t : coded)
-    for (uint32_t& v : t) {
-      if (index[v] == UINT32_MAX) {
-        index[v] = uint32_t(kept.positions.size());
-        kept.positions.push_back(rem.positions[v]);
-        kept_weld.push_back(weld[v]);
-      }
-      v = index[v];
-    }
-  kept.triangles = std::move(coded);
+  std::vector<uint32_t> kept_weld;
+  keep_used(rem, weld, std::move(coded), kept, kept_weld);
   rem = std::move(kept);
   weld = std::move(kept_weld);
   return true;

@@ -1054,8 +1054,9 @@ StatusOr<std::vector<Triangle>> decoded_fill(const Mesh& mesh, size_t reused,
 
 // The decoding process's remainder step: the Draco remainder decoded and its points welded (by
 // the weld attribute, or by position to the ends of the reused region's `boundary` edges);
-// the new points go to `new_positions` (output indices reused + i) and the triangles come back
-// with output corners. `reused` is the reused region as decoded so far.
+// the new points are appended to `new_positions` (the i-th appended is output vertex
+// reused + i; the decoder appends to the reused region's own positions) and the triangles come
+// back with output corners. `reused` is the reused region as decoded so far.
 StatusOr<std::vector<Triangle>> resolve_remainder(const PredictedFrame& frame, const Mesh& reused,
                                                   std::span<const uint64_t> boundary, double step,
                                                   uint64_t max_elements,
@@ -1078,7 +1079,8 @@ StatusOr<std::vector<Triangle>> resolve_remainder(const PredictedFrame& frame, c
     rem->values = std::move(*weld);
   }
   std::vector<uint32_t> index(nr);
-  new_positions.reserve(nr);
+  const size_t first = new_positions.size();  // read after the weld search read `reused`
+  new_positions.reserve(first + nr);
   for (size_t i = 0; i < nr; ++i) {
     const uint32_t weld = rem->values[i];
     if (weld > n_reused)
@@ -1088,7 +1090,7 @@ StatusOr<std::vector<Triangle>> resolve_remainder(const PredictedFrame& frame, c
       index[i] = weld - 1;
       continue;
     }
-    index[i] = uint32_t(n_reused + new_positions.size());
+    index[i] = uint32_t(n_reused + new_positions.size() - first);
     new_positions.push_back(rem->mesh.positions[i]);
   }
   remainder.reserve(rem->mesh.triangle_count());
@@ -1152,13 +1154,12 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
   mesh.triangles = std::move(region.triangles);
   const std::vector<uint64_t>& boundary = region.edges.boundary;
-  std::vector<Vec3f> new_positions;
   MC_ASSIGN_OR_RETURN(std::vector<Triangle> remainder,
-                      resolve_remainder(frame, mesh, boundary, step, max_elements, new_positions));
-  if (out.next_id + new_positions.size() > uint64_t(UINT32_MAX) + 1)
+                      resolve_remainder(frame, mesh, boundary, step, max_elements, mesh.positions));
+  const size_t fresh = mesh.positions.size() - reused;
+  if (out.next_id + fresh > uint64_t(UINT32_MAX) + 1)
     return limit_exceeded("predicted frame: more than 2^32 vertex ids in one group");
-  mesh.positions.insert(mesh.positions.end(), new_positions.begin(), new_positions.end());
-  for (size_t i = 0; i < new_positions.size(); ++i) {
+  for (size_t i = 0; i < fresh; ++i) {
     out.vertex_ids.push_back(uint32_t(out.next_id++));
     out.source_vertex.push_back(DecodedFrame::kNoSource);
   }
