@@ -71,21 +71,109 @@ std::vector<uint8_t> irregular_vertices(const Surface& s) {
   return out;
 }
 
-// The largest distance to the surface of `to` from the points of a triangular grid over the
-// triangle (a, b, c) with `n` intervals per side (n = 2: corners and edge midpoints).
-double triangle_distance(const Vec3& a, const Vec3& b, const Vec3& c,
-                         const match::ClosestPointFinder& to, int n) {
-  double out = to.closest((a + b + c) / 3.0).distance;
+// Calls fn(p) for the centroid of the triangle (a, b, c) and the points of a triangular grid
+// over it with `n` intervals per side (n = 2: corners and edge midpoints).
+template <typename Fn>
+void for_grid_points(const Vec3& a, const Vec3& b, const Vec3& c, int n, Fn&& fn) {
+  fn((a + b + c) / 3.0);
   for (int i = 0; i <= n; ++i)
-    for (int j = 0; i + j <= n; ++j)
-      out = std::max(
-          out, to.closest(a + (b - a) * (i / double(n)) + (c - a) * (j / double(n))).distance);
+    for (int j = 0; i + j <= n; ++j) fn(a + (b - a) * (i / double(n)) + (c - a) * (j / double(n)));
+}
+
+// The farthest point found on a triangle and its distance to the other surface.
+struct TrianglePeak {
+  double distance = 0.0;
+  Vec3 point = Vec3::Zero();
+};
+
+// The largest distance to the surface of `to` from the points of that grid.
+TrianglePeak grid_peak(const Vec3& a, const Vec3& b, const Vec3& c,
+                       const match::ClosestPointFinder& to, int n) {
+  TrianglePeak out{-1.0, a};
+  for_grid_points(a, b, c, n, [&](const Vec3& p) {
+    const double d = to.closest(p).distance;
+    if (d > out.distance) out = {d, p};
+  });
   return out;
 }
 
 // Seam and remainder triangles (those from index `first_seam` on) can be large (a fill triangle
 // spans the gap between two boundaries): they are checked on a finer grid than the others.
 constexpr int kGrid = 2, kSeamGrid = 8;
+// Pattern-search steps of climb_to_peaks: from half a grid interval down to 1/64 of one.
+constexpr int kClimbHalvings = 6;
+constexpr int kClimbMoves = 48;
+
+// The distance to another surface peaks on a triangle where that surface has a crease or a
+// vertex, between the grid's points: on tvmc-collision frame 26 of session 11 a strip triangle
+// 0.046 of the diagonal long was 1.10e-3 off the new frame at 0.425 of its long edge, where its
+// grid of 8 intervals per side gave at most 0.96e-3; on frame 16 another was 1.02e-3 off inside,
+// with its largest grid point at a corner (0.95e-3). So the check climbs from every local
+// maximum of the grid above `above` (at most kClimbSeeds, the largest first) to its peak, by a
+// pattern search over the triangle (six directions in barycentric coordinates, the step
+// halved when no move gains).
+constexpr int kClimbSeeds = 6;
+TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
+                            const match::ClosestPointFinder& to, int n, double above) {
+  static constexpr int kDi[6] = {1, -1, 0, 0, 1, -1}, kDj[6] = {0, 0, 1, -1, -1, 1};
+  auto at = [&](double u, double v) { return a + (b - a) * u + (c - a) * v; };
+  const int side = n + 1;
+  std::vector<double> grid(size_t(side * side), -1.0);
+  TrianglePeak best{to.closest((a + b + c) / 3.0).distance, (a + b + c) / 3.0};
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j) {
+      const Vec3 p = at(i / double(n), j / double(n));
+      const double d = to.closest(p).distance;
+      grid[size_t(i * side + j)] = d;
+      if (d > best.distance) best = {d, p};
+    }
+  std::vector<std::pair<double, int>> seeds;  // (distance, i * side + j)
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j) {
+      const double d = grid[size_t(i * side + j)];
+      if (!(d > above)) continue;
+      bool top = true;
+      for (int k = 0; k < 6 && top; ++k) {
+        const int ni = i + kDi[k], nj = j + kDj[k];
+        if (ni >= 0 && nj >= 0 && ni + nj <= n && grid[size_t(ni * side + nj)] > d) top = false;
+      }
+      if (top) seeds.emplace_back(d, i * side + j);
+    }
+  std::sort(seeds.begin(), seeds.end(), std::greater<>());
+  if (seeds.size() > size_t(kClimbSeeds)) seeds.resize(size_t(kClimbSeeds));
+  for (const auto& [d0, index] : seeds) {
+    double u = (index / side) / double(n), v = (index % side) / double(n), d = d0;
+    double step = 0.5 / double(n);
+    int moves = 0;
+    for (int halving = 0; halving < kClimbHalvings && moves < kClimbMoves;) {
+      bool moved = false;
+      for (int k = 0; k < 6; ++k) {
+        const double nu = u + kDi[k] * step, nv = v + kDj[k] * step;
+        if (nu < 0.0 || nv < 0.0 || nu + nv > 1.0) continue;
+        const double e = to.closest(at(nu, nv)).distance;
+        if (e > d) d = e, u = nu, v = nv, moved = true;
+      }
+      if (moved) {
+        ++moves;
+      } else {
+        step *= 0.5;
+        ++halving;
+      }
+    }
+    if (d > best.distance) best = {d, at(u, v)};
+  }
+  return best;
+}
+
+// The check's measure of one triangle: its grid of `n` intervals per side; where that comes
+// within `refine_above` of the other surface, the fine grid and the climbs to its peaks.
+TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
+                              const match::ClosestPointFinder& to, int n, double refine_above) {
+  const TrianglePeak coarse = grid_peak(a, b, c, to, n);
+  if (coarse.distance <= refine_above) return coarse;
+  const TrianglePeak fine = climb_to_peaks(a, b, c, to, std::max(n, kSeamGrid), refine_above);
+  return fine.distance > coarse.distance ? fine : coarse;
+}
 
 // The closest point to each of `points`, found in parallel (each into its own slot).
 std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestPointFinder& finder,
@@ -99,10 +187,10 @@ std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestP
 }
 
 // In parallel over the triangles; a maximum, so the same on any number of threads. A triangle
-// before `first_seam` whose coarse grid comes within `refine_above` of the bound is measured
-// on the fine grid too: the largest distance of a reused region lies between the grid points of
-// the triangles nearest the bound (static30 frame 9 of session 10: coarse grid and samples
-// below 0.99x the bound, 1.023x it with 400,000 samples).
+// whose grid comes within `refine_above` of the bound is measured on the fine grid and climbed
+// to its peak (measure_triangle()): the largest distance lies between the grid points of the
+// triangles nearest the bound (static30 frame 9 of session 10: coarse grid and samples below
+// 0.99x the bound, 1.023x it with 400,000 samples; tvmc-collision frame 26, above).
 double largest_grid_distance(const Surface& from, const match::ClosestPointFinder& to,
                              size_t first_seam, int threads, double refine_above) {
   double largest = 0.0;
@@ -115,10 +203,9 @@ double largest_grid_distance(const Surface& from, const match::ClosestPointFinde
           const match::Tri& t = from.triangles[f];
           const Vec3 &a = from.positions[t[0]], &b = from.positions[t[1]],
                      &c = from.positions[t[2]];
-          double d = triangle_distance(a, b, c, to, f < first_seam ? kGrid : kSeamGrid);
-          if (f < first_seam && d > refine_above)
-            d = std::max(d, triangle_distance(a, b, c, to, kSeamGrid));
-          out = std::max(out, d);
+          out = std::max(
+              out, measure_triangle(a, b, c, to, f < first_seam ? kGrid : kSeamGrid, refine_above)
+                       .distance);
         }
         const std::lock_guard<std::mutex> lock(largest_mutex);
         largest = std::max(largest, out);
@@ -1201,6 +1288,7 @@ constexpr double kSeamSplitFraction = 0.95;  // of the bound
 
 void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const {
   const double limit = kSeamSplitFraction * options_.max_error * diag_;
+  const double refine_above = kRefineFraction * options_.max_error * diag_;
   std::unordered_set<uint64_t> reused_edges;
   for (const Triangle& t : reused.triangles)
     for (int k = 0; k < 3; ++k) {
@@ -1236,8 +1324,9 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
         [&](size_t begin, size_t end) {
           for (size_t f = begin; f < end; ++f) {
             const Triangle& t = rem.triangles[f];
-            far[f] = seam[f] && !(triangle_distance(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_,
-                                                    kSeamGrid) <= limit);
+            far[f] = seam[f] && !(measure_triangle(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_,
+                                                   kSeamGrid, refine_above)
+                                      .distance <= limit);
           }
         },
         64);
@@ -1305,6 +1394,7 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
 StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame& decoded,
                                                              double fraction) const {
   const double limit = fraction * options_.max_error * diag_;
+  const double refine_above = kRefineFraction * options_.max_error * diag_;
   const uint32_t reused_n = uint32_t(layout_.vertices.size());
   const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
   std::vector<uint32_t> far;
@@ -1318,8 +1408,9 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
     // grid's points of a reused triangle (tvmc-collision: 1.3e-3 inside a triangle whose
     // corners, edge midpoints and centroid are within the bound), and a place it finds but
     // this search does not is never dropped.
-    const bool is_far = triangle_distance(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
-                                          *t_finder_, kSeamGrid) > limit;
+    const bool is_far = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
+                                         *t_finder_, kSeamGrid, refine_above)
+                            .distance > limit;
     if (!is_far) continue;
     if (t[0] < reused_n || t[1] < reused_n || t[2] < reused_n) {
       add_reused(t);
@@ -1333,9 +1424,18 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
     if (hit.distance > limit) add_reused(D.triangles[hit.triangle]);
   };
   for (uint32_t v = 0; v < T_.vertex_count(); ++v) check(T_.positions[v]);
+  // The new frame's triangles on the check's grids (largest_grid_distance()): a place the
+  // check measures between a triangle's corners and centroid must be found here too, or its
+  // reuse is never dropped and the next round measures it again (tvmc-collision frame 55 of
+  // a chain from 49: the same 9.74e-4 in two rounds, then the broad rule dropped a third of
+  // the reuse).
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     const match::Tri& t = T_.triangles[f];
-    check((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+    const Vec3 &a = T_.positions[t[0]], &b = T_.positions[t[1]], &c = T_.positions[t[2]];
+    const TrianglePeak peak = measure_triangle(a, b, c, d_finder, kGrid, refine_above);
+    if (peak.distance <= limit) continue;
+    check(peak.point);
+    for_grid_points(a, b, c, kSeamGrid, check);
   }
   std::sort(far.begin(), far.end());
   far.erase(std::unique(far.begin(), far.end()), far.end());

@@ -14,6 +14,7 @@
 #include "codec/mesh_io.h"
 #include "corpus/generator.h"
 #include "format/byte_io.h"
+#include "matcher/closest_point.h"
 #include "matcher/manifold.h"
 #include "matcher/surface_distance.h"
 #include "tests/codec/codec_test_util.h"
@@ -294,6 +295,34 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   out->stats = predictor.last_stats();
 }
 
+// The largest distance from the decoded frame's seam and remainder triangles (those after its
+// `reused` reused ones) to the new frame, each on a grid of 32 intervals per side: denser than
+// the encoder's check, whose peaks between its grid points these triangles once hid (a strip
+// triangle of tvmc-collision frame 26 was 1.10e-3 off at 0.425 of its long edge).
+double seam_hausdorff_rel(const Mesh& original, const Mesh& decoded, uint32_t reused) {
+  auto finder = match::ClosestPointFinder::build(
+      match::surface_from_arrays(original.positions, original.triangles));
+  EXPECT_TRUE(finder.ok());
+  if (!finder.ok()) return 1.0;
+  constexpr int kIntervals = 32;
+  double largest = 0.0;
+  for (size_t f = reused; f < decoded.triangle_count(); ++f) {
+    const Triangle& t = decoded.triangles[f];
+    auto corner = [&](int k) {
+      const Vec3f& q = decoded.positions[t[size_t(k)]];
+      return match::Vec3(q[0], q[1], q[2]);
+    };
+    const match::Vec3 a = corner(0), b = corner(1), c = corner(2);
+    for (int i = 0; i <= kIntervals; ++i)
+      for (int j = 0; i + j <= kIntervals; ++j)
+        largest = std::max(largest, finder
+                                        ->closest(a + (b - a) * (i / double(kIntervals)) +
+                                                  (c - a) * (j / double(kIntervals)))
+                                        .distance);
+  }
+  return largest / bounding_box(original).diagonal();
+}
+
 // The decoded frame is as closed and manifold as the (closed, manifold) input, within the bound.
 void expect_closed_within_bound(const TvmcPrediction& p, int index) {
   EXPECT_TRUE(test::every_edge_twice(p.decoded.mesh)) << "frame " << index;
@@ -303,6 +332,9 @@ void expect_closed_within_bound(const TvmcPrediction& p, int index) {
             0u)
       << "frame " << index;
   EXPECT_LE(hausdorff_rel(p.frame, p.decoded.mesh), PredictorOptions().max_error)
+      << "frame " << index;
+  EXPECT_LE(seam_hausdorff_rel(p.frame, p.decoded.mesh, p.stats.reused_triangles),
+            PredictorOptions().max_error)
       << "frame " << index;
 }
 
