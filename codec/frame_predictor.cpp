@@ -399,10 +399,12 @@ constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error
 constexpr const char* kNotSmaller =
     "the remainder alone grew as large as a predicted frame may be (--predicted-limit x the "
     "keyframe)";
-// A plan's measured Hausdorff distance must stay under this fraction of the bound: samples and
-// grids underestimate it by up to 4% (spec/MATCHING.md "Checks", "Margin, session 10": 0.99
-// let static30 frames reach 1.002e-3 and 1.023e-3 by 400,000 samples).
-constexpr double kSampledMargin = 0.97;
+// A plan's measured Hausdorff distance must stay under this fraction of the bound: the measure
+// is still a sample. Session 10 took 0.97, as the grids alone underestimated by up to 4%; with
+// the climb to the peaks (measure_triangle()) 0.99 keeps every frame of tvmc-collision, static30
+// and rigid30 under 0.987e-3 by 400,000 samples, each frame's largest at a vertex
+// (spec/MATCHING.md "Checks", "Peaks, session 11").
+constexpr double kSampledMargin = 0.99;
 // Triangles whose coarse grid comes within this fraction of the bound are checked on the fine
 // grid (largest_grid_distance()).
 constexpr double kRefineFraction = 0.8;

@@ -40,7 +40,7 @@
 //      smaller (format 1.5, codec/seam_strip.h);
 //   6. decodes the plan and measures its Hausdorff distance to the new frame (samples, a grid
 //      on every triangle of both, and on the triangles near the bound a finer grid climbed to
-//      its peaks): above 0.97x `max_error` (the measure still underestimates), the residuals
+//      its peaks): above 0.99x `max_error` (the measure is still a sample), the residuals
 //      around the far places (found by the same measure) are rounded again, then the reuse
 //      around them is dropped and the frame planned again (a bounded number of rounds, the
 //      first ones dropping only around places above 0.95x the bound, twice as many rings deep
