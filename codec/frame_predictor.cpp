@@ -169,6 +169,8 @@ TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
 // within `refine_above` of the other surface, the fine grid and the climbs to its peaks.
 TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
                               const match::ClosestPointFinder& to, int n, double refine_above) {
+  // The fine grid's own maximum is the answer where it does not come near the bound.
+  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, n, refine_above);
   const TrianglePeak coarse = grid_peak(a, b, c, to, n);
   if (coarse.distance <= refine_above) return coarse;
   const TrianglePeak fine = climb_to_peaks(a, b, c, to, std::max(n, kSeamGrid), refine_above);
