@@ -3,6 +3,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -114,11 +115,12 @@ constexpr int kClimbMoves = 48;
 // halved when no move gains).
 constexpr int kClimbSeeds = 6;
 TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
-                            const match::ClosestPointFinder& to, int n, double above) {
+                            const match::ClosestPointFinder& to, double above) {
   static constexpr int kDi[6] = {1, -1, 0, 0, 1, -1}, kDj[6] = {0, 0, 1, -1, -1, 1};
   auto at = [&](double u, double v) { return a + (b - a) * u + (c - a) * v; };
-  const int side = n + 1;
-  std::vector<double> grid(size_t(side * side), -1.0);
+  constexpr int n = kSeamGrid, side = n + 1;
+  std::array<double, size_t(side * side)> grid;
+  grid.fill(-1.0);
   TrianglePeak best{to.closest((a + b + c) / 3.0).distance, (a + b + c) / 3.0};
   for (int i = 0; i <= n; ++i)
     for (int j = 0; i + j <= n; ++j) {
@@ -170,10 +172,10 @@ TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
 TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
                               const match::ClosestPointFinder& to, int n, double refine_above) {
   // The fine grid's own maximum is the answer where it does not come near the bound.
-  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, n, refine_above);
+  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, refine_above);
   const TrianglePeak coarse = grid_peak(a, b, c, to, n);
   if (coarse.distance <= refine_above) return coarse;
-  const TrianglePeak fine = climb_to_peaks(a, b, c, to, std::max(n, kSeamGrid), refine_above);
+  const TrianglePeak fine = climb_to_peaks(a, b, c, to, refine_above);
   return fine.distance > coarse.distance ? fine : coarse;
 }
 
@@ -359,6 +361,9 @@ class Planner {
   std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
   std::vector<Triangle> a_triangles_;                  // its triangles (canonical indices)
   double step_ = 0, tol_ = 0, diag_ = 0;
+  // The distance above which the check measures a triangle on the fine grid and climbs to its
+  // peaks (kRefineFraction of the bound).
+  double refine_above() const;
   match::MatchResult match_;
   std::vector<PatchInfo> patches_;
   std::vector<uint8_t> needs_fit_;  // per reused vertex: beyond the tolerance without residual
@@ -410,6 +415,8 @@ constexpr double kSampledMargin = 0.99;
 // Triangles whose coarse grid comes within this fraction of the bound are checked on the fine
 // grid (largest_grid_distance()).
 constexpr double kRefineFraction = 0.8;
+
+double Planner::refine_above() const { return kRefineFraction * options_.max_error * diag_; }
 
 Status Planner::prepare() {
   R_ = match::surface_from_arrays(ref_.mesh.positions, ref_.mesh.triangles);
@@ -1292,7 +1299,6 @@ constexpr double kSeamSplitFraction = 0.95;  // of the bound
 
 void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& reused) const {
   const double limit = kSeamSplitFraction * options_.max_error * diag_;
-  const double refine_above = kRefineFraction * options_.max_error * diag_;
   std::unordered_set<uint64_t> reused_edges;
   for (const Triangle& t : reused.triangles)
     for (int k = 0; k < 3; ++k) {
@@ -1329,7 +1335,7 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
           for (size_t f = begin; f < end; ++f) {
             const Triangle& t = rem.triangles[f];
             far[f] = seam[f] && !(measure_triangle(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_,
-                                                   kSeamGrid, refine_above)
+                                                   kSeamGrid, refine_above())
                                       .distance <= limit);
           }
         },
@@ -1398,7 +1404,6 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
 StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame& decoded,
                                                              double fraction) const {
   const double limit = fraction * options_.max_error * diag_;
-  const double refine_above = kRefineFraction * options_.max_error * diag_;
   const uint32_t reused_n = uint32_t(layout_.vertices.size());
   const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
   std::vector<uint32_t> far;
@@ -1413,7 +1418,7 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
     // corners, edge midpoints and centroid are within the bound), and a place it finds but
     // this search does not is never dropped.
     const bool is_far = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
-                                         *t_finder_, kSeamGrid, refine_above)
+                                         *t_finder_, kSeamGrid, refine_above())
                             .distance > limit;
     if (!is_far) continue;
     if (t[0] < reused_n || t[1] < reused_n || t[2] < reused_n) {
@@ -1436,7 +1441,7 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     const match::Tri& t = T_.triangles[f];
     const Vec3 &a = T_.positions[t[0]], &b = T_.positions[t[1]], &c = T_.positions[t[2]];
-    const TrianglePeak peak = measure_triangle(a, b, c, d_finder, kGrid, refine_above);
+    const TrianglePeak peak = measure_triangle(a, b, c, d_finder, kGrid, refine_above());
     if (peak.distance <= limit) continue;
     check(peak.point);
     for_grid_points(a, b, c, kSeamGrid, check);
@@ -1803,10 +1808,9 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
     MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
     const int threads = thread_count(options_.match.threads);
-    const double refine_above = kRefineFraction * options_.max_error * diag_;
     const double small_max =
-        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above),
-                 largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above));
+        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above()),
+                 largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above()));
     stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);
