@@ -87,12 +87,26 @@ struct TrianglePeak {
   Vec3 point = Vec3::Zero();
 };
 
-// The largest distance to the surface of `to` from the points of that grid.
+// The hit of the last query on a surface, where the next one starts (points measured one
+// after another are near each other: a triangle's grid, neighbouring triangles).
+using Hint = std::optional<match::ClosestPointFinder::Hit>;
+constexpr double kExact = -1.0;  // a `below` that measures every point exactly
+
+// The closest point of `to` to p, or a bound within `below` (closest_or_below()), from `last`.
+const match::ClosestPointFinder::Hit& closest_from(const match::ClosestPointFinder& to,
+                                                   const Vec3& p, double below, Hint& last) {
+  last = last ? to.closest_or_below(p, *last, below) : to.closest(p);
+  return *last;
+}
+
+// The largest distance to the surface of `to` from the points of that grid. A point within
+// `below` of it may be bounded instead of measured (ClosestPointFinder::closest_or_below()):
+// the result is exact where it is above `below`, and at most `below` where the exact one is.
 TrianglePeak grid_peak(const Vec3& a, const Vec3& b, const Vec3& c,
-                       const match::ClosestPointFinder& to, int n) {
+                       const match::ClosestPointFinder& to, int n, double below, Hint& last) {
   TrianglePeak out{-1.0, a};
   for_grid_points(a, b, c, n, [&](const Vec3& p) {
-    const double d = to.closest(p).distance;
+    const double d = closest_from(to, p, below, last).distance;
     if (d > out.distance) out = {d, p};
   });
   return out;
@@ -115,17 +129,17 @@ constexpr int kClimbMoves = 48;
 // halved when no move gains).
 constexpr int kClimbSeeds = 6;
 TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
-                            const match::ClosestPointFinder& to, double above) {
+                            const match::ClosestPointFinder& to, double above, Hint& last) {
   static constexpr int kDi[6] = {1, -1, 0, 0, 1, -1}, kDj[6] = {0, 0, 1, -1, -1, 1};
   auto at = [&](double u, double v) { return a + (b - a) * u + (c - a) * v; };
   constexpr int n = kSeamGrid, side = n + 1;
   std::array<double, size_t(side * side)> grid;
   grid.fill(-1.0);
-  TrianglePeak best{to.closest((a + b + c) / 3.0).distance, (a + b + c) / 3.0};
+  TrianglePeak best{closest_from(to, (a + b + c) / 3.0, kExact, last).distance, (a + b + c) / 3.0};
   for (int i = 0; i <= n; ++i)
     for (int j = 0; i + j <= n; ++j) {
       const Vec3 p = at(i / double(n), j / double(n));
-      const double d = to.closest(p).distance;
+      const double d = closest_from(to, p, kExact, last).distance;
       grid[size_t(i * side + j)] = d;
       if (d > best.distance) best = {d, p};
     }
@@ -152,7 +166,7 @@ TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
       for (int k = 0; k < 6; ++k) {
         const double nu = u + kDi[k] * step, nv = v + kDj[k] * step;
         if (nu < 0.0 || nv < 0.0 || nu + nv > 1.0) continue;
-        const double e = to.closest(at(nu, nv)).distance;
+        const double e = closest_from(to, at(nu, nv), kExact, last).distance;
         if (e > d) d = e, u = nu, v = nv, moved = true;
       }
       if (moved) {
@@ -168,14 +182,17 @@ TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
 }
 
 // The check's measure of one triangle: its grid of `n` intervals per side; where that comes
-// within `refine_above` of the other surface, the fine grid and the climbs to its peaks.
+// within `refine_above` of the other surface, the fine grid and the climbs to its peaks. Grid
+// points within `below` (at most refine_above) of it may be bounded (grid_peak()); the fine
+// grid and the climbs are measured exactly.
 TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
-                              const match::ClosestPointFinder& to, int n, double refine_above) {
+                              const match::ClosestPointFinder& to, int n, double refine_above,
+                              double below, Hint& last) {
   // The fine grid's own maximum is the answer where it does not come near the bound.
-  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, refine_above);
-  const TrianglePeak coarse = grid_peak(a, b, c, to, n);
+  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, refine_above, last);
+  const TrianglePeak coarse = grid_peak(a, b, c, to, n, std::min(below, refine_above), last);
   if (coarse.distance <= refine_above) return coarse;
-  const TrianglePeak fine = climb_to_peaks(a, b, c, to, refine_above);
+  const TrianglePeak fine = climb_to_peaks(a, b, c, to, refine_above, last);
   return fine.distance > coarse.distance ? fine : coarse;
 }
 
@@ -203,19 +220,48 @@ double largest_grid_distance(const Surface& from, const match::ClosestPointFinde
       from.triangle_count(), threads,
       [&](size_t begin, size_t end) {
         double out = 0.0;
+        Hint last;
         for (size_t f = begin; f < end; ++f) {
           const match::Tri& t = from.triangles[f];
           const Vec3 &a = from.positions[t[0]], &b = from.positions[t[1]],
                      &c = from.positions[t[2]];
-          out = std::max(
-              out, measure_triangle(a, b, c, to, f < first_seam ? kGrid : kSeamGrid, refine_above)
-                       .distance);
+          // Only a point farther than the largest so far can change the answer.
+          out = std::max(out, measure_triangle(a, b, c, to, f < first_seam ? kGrid : kSeamGrid,
+                                               refine_above, out, last)
+                                  .distance);
         }
         const std::lock_guard<std::mutex> lock(largest_mutex);
         largest = std::max(largest, out);
       },
       256);
   return largest;
+}
+
+// The largest distance from `samples` (in triangle order, so that each starts its search from
+// the last one's hit) to the surface of `to`; in parallel, a maximum, so the same on any number
+// of threads.
+double largest_sample_distance(std::span<const match::AreaSample> samples,
+                               const match::ClosestPointFinder& to, int threads) {
+  double largest = 0.0;
+  std::mutex largest_mutex;
+  parallel_ranges(samples.size(), threads, [&](size_t begin, size_t end) {
+    double out = 0.0;
+    Hint last;
+    for (size_t k = begin; k < end; ++k)
+      out = std::max(out, closest_from(to, samples[k].point, out, last).distance);
+    const std::lock_guard<std::mutex> lock(largest_mutex);
+    largest = std::max(largest, out);
+  });
+  return largest;
+}
+
+// area_samples() in triangle order (largest_sample_distance()).
+std::vector<match::AreaSample> samples_by_triangle(const Surface& s, uint32_t count,
+                                                   uint64_t seed) {
+  std::vector<match::AreaSample> out = match::area_samples(s, count, seed);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const auto& x, const auto& y) { return x.triangle < y.triangle; });
+  return out;
 }
 
 // Splits the triangles in `tris` (all incident to vertex v) into fans connected through edges
@@ -358,6 +404,7 @@ class Planner {
   std::vector<Vec3d> normals_;
   std::vector<Vec3> t_normals_;
   std::optional<match::ClosestPointFinder> t_finder_;
+  std::vector<match::AreaSample> t_samples_;           // of the new frame, for the check
   std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
   std::vector<Triangle> a_triangles_;                  // its triangles (canonical indices)
   double step_ = 0, tol_ = 0, diag_ = 0;
@@ -379,12 +426,15 @@ class Planner {
 // tessellation of the same surface, and the two differ between their vertices by the sum of
 // their chord errors even where every vertex lies on the other surface.
 constexpr double kCoverFactor = 2.0;
-// The decoded plan's Hausdorff distance is measured on its vertices, kCheckSamples
-// area-weighted samples each way, and every decoded triangle's centroid and edge midpoints;
-// still a sample, so a plan must stay under this fraction of the bound. (With 20000 samples
+// The decoded plan's Hausdorff distance is measured, both ways, on every triangle's corners,
+// edge midpoints and centroid (largest_grid_distance()) and on kCheckSamples area-weighted
+// samples (the samples of match::surface_distance() for the same seeds, but measured from
+// the closest-point finders the plan already has); still a sample, so a plan must stay under
+// this fraction of the bound. (With 20000 samples
 // only and no margin, mcbench's own samples found 1.108e-3 on rigid30; a margin of 0.97 cost
 // static30 a third of its predicted frames against 0.99.)
 constexpr uint32_t kCheckSamples = 60000;
+constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded frame's: the next
 // Plans redone with rounded residuals around the far places before reuse is dropped there.
 constexpr int kMaxTightenings = 3;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
@@ -443,6 +493,7 @@ Status Planner::prepare() {
   edge_length_ = R_.triangle_count() ? length_sum / double(3 * R_.triangle_count()) : 0.0;
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder finder, match::ClosestPointFinder::build(T_));
   t_finder_.emplace(std::move(finder));
+  t_samples_ = samples_by_triangle(T_, kCheckSamples, kCheckSeed);
   return Status();
 }
 
@@ -1332,10 +1383,11 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
     parallel_ranges(
         rem.triangles.size(), threads,
         [&](size_t begin, size_t end) {
+          Hint last;
           for (size_t f = begin; f < end; ++f) {
             const Triangle& t = rem.triangles[f];
             far[f] = seam[f] && !(measure_triangle(pos(t[0]), pos(t[1]), pos(t[2]), *t_finder_,
-                                                   kSeamGrid, refine_above())
+                                                   kSeamGrid, refine_above(), limit, last)
                                       .distance <= limit);
           }
         },
@@ -1411,6 +1463,7 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
     for (uint32_t v : t)
       if (v < reused_n) far.push_back(v);
   };
+  Hint last;
   for (uint32_t f = 0; f < D.triangle_count(); ++f) {
     const match::Tri& t = D.triangles[f];
     // The fine grid on every triangle: the sampled check finds places between the coarse
@@ -1418,7 +1471,7 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
     // corners, edge midpoints and centroid are within the bound), and a place it finds but
     // this search does not is never dropped.
     const bool is_far = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
-                                         *t_finder_, kSeamGrid, refine_above())
+                                         *t_finder_, kSeamGrid, refine_above(), limit, last)
                             .distance > limit;
     if (!is_far) continue;
     if (t[0] < reused_n || t[1] < reused_n || t[2] < reused_n) {
@@ -1438,10 +1491,12 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
   // reuse is never dropped and the next round measures it again (tvmc-collision frame 55 of
   // a chain from 49: the same 9.74e-4 in two rounds, then the broad rule dropped a third of
   // the reuse).
+  Hint last_on_d;
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     const match::Tri& t = T_.triangles[f];
     const Vec3 &a = T_.positions[t[0]], &b = T_.positions[t[1]], &c = T_.positions[t[2]];
-    const TrianglePeak peak = measure_triangle(a, b, c, d_finder, kGrid, refine_above());
+    const TrianglePeak peak =
+        measure_triangle(a, b, c, d_finder, kGrid, refine_above(), limit, last_on_d);
     if (peak.distance <= limit) continue;
     check(peak.point);
     for_grid_points(a, b, c, kSeamGrid, check);
@@ -1774,13 +1829,6 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     MC_ASSIGN_OR_RETURN(
         DecodedFrame decoded,
         decode_predicted_frame(bytes, ref_, settings_.quantization_bits, uint64_t(1) << 28));
-    match::SamplingOptions sampling;
-    sampling.samples = kCheckSamples;
-    MC_ASSIGN_OR_RETURN(
-        match::SurfaceDistance dist,
-        match::surface_distance(
-            T_, match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles), diag_,
-            sampling));
     // Seams must not add cracks or fold-overs: the decoded frame may have no more irregular
     // edges than the new frame has. Otherwise drop the reuse around them and plan again.
     const std::vector<uint32_t> irregular = irregular_edge_vertices(decoded.mesh.triangles);
@@ -1808,10 +1856,14 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
     MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
     const int threads = thread_count(options_.match.threads);
-    const double small_max =
-        std::max(largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above()),
-                 largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above()));
-    stats_.hausdorff_rel = std::max(dist.hausdorff, small_max) / diag_;
+    const std::vector<match::AreaSample> d_samples =
+        samples_by_triangle(D, kCheckSamples, kCheckSeed + 1);
+    const double largest = std::max(
+        {largest_grid_distance(D, *t_finder_, a_triangles_.size(), threads, refine_above()),
+         largest_grid_distance(T_, d_finder, T_.triangle_count(), threads, refine_above()),
+         largest_sample_distance(t_samples_, d_finder, threads),
+         largest_sample_distance(d_samples, *t_finder_, threads)});
+    stats_.hausdorff_rel = largest / diag_;
     if (stats_.hausdorff_rel > kSampledMargin * options_.max_error) {
       lowest_over_bound_ = std::min(lowest_over_bound_, stats_.hausdorff_rel);
       // Drop the reuse where the two surfaces are far apart (the remainder takes it) and plan

@@ -74,7 +74,7 @@ bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uin
   for (size_t f = 0; f < triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) {
       const uint64_t key = edge_key(triangles[f][size_t(k)], triangles[f][size_t((k + 1) % 3)]);
-      ++all_directed[key];
+      if (interior_only) ++all_directed[key];  // only asked for then
       if (in_set[f]) ++in_directed[key];
     }
   next.clear();

@@ -91,28 +91,16 @@ void add_used_vertices(const Surface& s, SurfaceIndex::Impl& impl) {
 // Triangles with area go into the tree; samples are drawn in proportion to area.
 void add_triangles_and_samples(const Surface& s, uint32_t samples, uint64_t seed,
                                SurfaceIndex::Impl& impl) {
-  std::vector<uint32_t> kept;
-  std::vector<double> cumulative;
   for (uint32_t t = 0; t < s.triangle_count(); ++t) {
     const double a = s.triangle_area(t);
     if (!(a > 0)) continue;
     impl.triangles.emplace_back(to_cgal(s.corner(t, 0)), to_cgal(s.corner(t, 1)),
                                 to_cgal(s.corner(t, 2)));
     impl.area += a;
-    kept.push_back(t);
-    cumulative.push_back(impl.area);
   }
-  if (kept.empty()) return;
-  SplitMix rng(seed);
-  for (uint32_t k = 0; k < samples; ++k) {
-    const double r = rng.uniform() * impl.area;
-    size_t j = size_t(std::upper_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
-    j = std::min(j, kept.size() - 1);
-    const uint32_t t = kept[j];
-    const double s1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
-    impl.points.push_back((1 - s1) * s.corner(t, 0) + s1 * (1 - r2) * s.corner(t, 1) +
-                          s1 * r2 * s.corner(t, 2));
-    impl.normals.push_back(s.triangle_cross(t).normalized());
+  for (const AreaSample& sample : area_samples(s, samples, seed)) {
+    impl.points.push_back(sample.point);
+    impl.normals.push_back(s.triangle_cross(sample.triangle).normalized());
   }
 }
 
@@ -179,6 +167,34 @@ double psnr(double peak, double mse) {
 }
 
 }  // namespace
+
+std::vector<AreaSample> area_samples(const Surface& s, uint32_t count, uint64_t seed) {
+  std::vector<uint32_t> kept;
+  std::vector<double> cumulative;
+  double area = 0.0;
+  for (uint32_t t = 0; t < s.triangle_count(); ++t) {
+    const double a = s.triangle_area(t);
+    if (!(a > 0)) continue;
+    area += a;
+    kept.push_back(t);
+    cumulative.push_back(area);
+  }
+  std::vector<AreaSample> out;
+  if (kept.empty()) return out;
+  out.reserve(count);
+  SplitMix rng(seed);
+  for (uint32_t k = 0; k < count; ++k) {
+    const double r = rng.uniform() * area;
+    size_t j =
+        size_t(std::upper_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
+    j = std::min(j, kept.size() - 1);
+    const uint32_t t = kept[j];
+    const double s1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
+    out.push_back(
+        {(1 - s1) * s.corner(t, 0) + s1 * (1 - r2) * s.corner(t, 1) + s1 * r2 * s.corner(t, 2), t});
+  }
+  return out;
+}
 
 SurfaceIndex::SurfaceIndex(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SurfaceIndex::SurfaceIndex(SurfaceIndex&&) noexcept = default;

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "base/status.h"
 #include "matcher/surface.h"
@@ -85,5 +86,16 @@ StatusOr<SurfaceDistance> surface_distance(const SurfaceIndex& a, const SurfaceI
 // Builds both indices with `options` and measures.
 StatusOr<SurfaceDistance> surface_distance(const Surface& a, const Surface& b, double peak,
                                            const SamplingOptions& options = {});
+
+// A point drawn on a surface and the triangle it lies on.
+struct AreaSample {
+  Vec3 point = Vec3::Zero();
+  uint32_t triangle = 0;
+};
+
+// `count` area-weighted random points on the triangles of `s` with positive area: the samples
+// SurfaceIndex::build() draws for the same seed. Empty when no triangle has area. The caller
+// checks `s` (indices in range) and bounds `count`.
+std::vector<AreaSample> area_samples(const Surface& s, uint32_t count, uint64_t seed);
 
 }  // namespace mc::match

@@ -1,6 +1,7 @@
 # Tests of matcher/ (see ../CMakeLists.txt for mc_add_test).
 mc_add_test(NAME surface_test SOURCES surface_test.cpp LIBS mc_matcher)
 mc_add_test(NAME surface_distance_test SOURCES surface_distance_test.cpp LIBS mc_matcher)
+mc_add_test(NAME closest_point_test SOURCES closest_point_test.cpp LIBS mc_matcher)
 mc_add_test(NAME manifold_test SOURCES manifold_test.cpp LIBS mc_matcher)
 mc_add_test(NAME preprocess_test SOURCES preprocess_test.cpp LIBS mc_matcher)
 mc_add_test(NAME patch_extract_test SOURCES patch_extract_test.cpp LIBS mc_matcher)

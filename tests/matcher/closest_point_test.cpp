@@ -1,0 +1,121 @@
+// Tests of matcher/closest_point: the hinted search finds the same distance as the plain one
+// from any hint; closest_or_below() returns a point of the surface, so an upper bound of the
+// distance, and the exact distance wherever it is above `below`; the area samples the checks
+// share with surface_distance lie on their triangles, in proportion to area.
+#include "matcher/closest_point.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "matcher/surface_distance.h"
+#include "tests/matcher/test_meshes.h"
+
+namespace mc::match {
+namespace {
+
+// Points near a lumpy closed surface and far from it, from a fixed generator.
+std::vector<Vec3> query_points(int count, double spread) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Vec3> out;
+  for (int k = 0; k < count; ++k) {
+    const Vec3 d = Vec3(unit(rng), unit(rng), unit(rng)).normalized();
+    out.push_back(d * (1.0 + spread * unit(rng)));
+  }
+  return out;
+}
+
+TEST(ClosestPoint, HintedSearchFindsTheSameDistance) {
+  const Surface s = test::lumpy_sphere(24, 48);
+  StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(s);
+  ASSERT_TRUE(finder.ok()) << finder.status().to_string();
+  const std::vector<Vec3> points = query_points(500, 0.3);
+  ClosestPointFinder::Hit far_hint = finder->closest(Vec3(0, 0, -3));
+  ClosestPointFinder::Hit last = finder->closest(points[0]);
+  for (const Vec3& p : points) {
+    const ClosestPointFinder::Hit exact = finder->closest(p);
+    EXPECT_NEAR(finder->closest(p, last).distance, exact.distance, 1e-12);
+    EXPECT_NEAR(finder->closest(p, far_hint).distance, exact.distance, 1e-12);
+    last = exact;
+  }
+}
+
+TEST(ClosestPoint, BelowGivesABoundAndIsExactAboveIt) {
+  const Surface s = test::lumpy_sphere(24, 48);
+  StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(s);
+  ASSERT_TRUE(finder.ok());
+  const std::vector<Vec3> points = query_points(2000, 0.05);
+  ClosestPointFinder::Hit last = finder->closest(points[0]);
+  int bounded = 0, exact_above = 0;
+  for (size_t k = 0; k < points.size(); ++k) {
+    const Vec3& p = points[k];
+    const double exact = finder->closest(p).distance;
+    // Below limits from none (exact) to more than the point's distance.
+    const double below = (k % 4 == 0) ? -1.0 : exact * (0.25 * double(k % 4) + 0.3);
+    const ClosestPointFinder::Hit hit = finder->closest_or_below(p, last, below);
+    // The point returned is on the surface and at its stated distance.
+    EXPECT_NEAR((hit.point - p).norm(), hit.distance, 1e-12);
+    EXPECT_NEAR(finder->closest(hit.point).distance, 0.0, 1e-9);
+    EXPECT_GE(hit.distance, exact - 1e-12);
+    if (hit.distance > below) {
+      EXPECT_NEAR(hit.distance, exact, 1e-12) << "point " << k;
+      ++exact_above;
+    } else {
+      ++bounded;
+    }
+    if (exact > below) EXPECT_NEAR(hit.distance, exact, 1e-12) << "point " << k;
+    last = hit;
+  }
+  // Both branches ran: consecutive points here are near each other only by chance, so the
+  // walk from the last hit often ends far from the point.
+  EXPECT_GT(bounded, 0);
+  EXPECT_GT(exact_above, 0);
+}
+
+TEST(ClosestPoint, BelowFromAHintOnTheOtherSide) {
+  const Surface s = test::uv_sphere(1.0, 16, 32);
+  StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(s);
+  ASSERT_TRUE(finder.ok());
+  const ClosestPointFinder::Hit far_hint = finder->closest(Vec3(0, 0, -2));
+  const Vec3 p(0.0, 0.0, 1.2);
+  const ClosestPointFinder::Hit exact = finder->closest(p);
+  // The walk cannot reach the other pole in its few steps: a small `below` gets the exact hit.
+  const ClosestPointFinder::Hit hit = finder->closest_or_below(p, far_hint, 0.5);
+  EXPECT_NEAR(hit.distance, exact.distance, 1e-12);
+  // A generous one may be met by any point of the surface.
+  EXPECT_LE(finder->closest_or_below(p, far_hint, 10.0).distance, 10.0);
+}
+
+TEST(AreaSamples, LieOnTheirTrianglesInProportionToArea) {
+  // Two squares of areas 1 and 4 side by side, and a zero-area triangle.
+  Surface s;
+  s.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0},
+                 {4, 0, 0}, {4, 2, 0}, {2, 2, 0}, {5, 0, 0}};
+  s.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}, {8, 8, 5}};
+  const std::vector<AreaSample> a = area_samples(s, 20000, 3);
+  ASSERT_EQ(a.size(), 20000u);
+  int in_big = 0;
+  for (const AreaSample& x : a) {
+    ASSERT_LT(x.triangle, 4u);  // never the zero-area triangle
+    const Vec3 &p0 = s.corner(x.triangle, 0), &p1 = s.corner(x.triangle, 1),
+               &p2 = s.corner(x.triangle, 2);
+    const TriangleProjection pr = project_on_triangle(x.point, p0, p1, p2);
+    EXPECT_NEAR((pr.point(p0, p1, p2) - x.point).norm(), 0.0, 1e-12);
+    in_big += x.triangle >= 2;
+  }
+  EXPECT_NEAR(in_big / 20000.0, 0.8, 0.02);
+  // The same seed, the same samples; another seed, others.
+  const std::vector<AreaSample> b = area_samples(s, 20000, 3), c = area_samples(s, 20000, 4);
+  EXPECT_EQ(a.front().point, b.front().point);
+  EXPECT_EQ(a.back().point, b.back().point);
+  EXPECT_NE(a.front().point, c.front().point);
+  // No triangle with area: no samples.
+  Surface flat;
+  flat.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  flat.triangles = {{0, 1, 2}};
+  EXPECT_TRUE(area_samples(flat, 100, 1).empty());
+}
+
+}  // namespace
+}  // namespace mc::match
