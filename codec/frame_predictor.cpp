@@ -93,9 +93,15 @@ using Hint = std::optional<match::ClosestPointFinder::Hit>;
 constexpr double kExact = -1.0;  // a `below` that measures every point exactly
 
 // The closest point of `to` to p, or a bound within `below` (closest_or_below()), from `last`.
+// An exact query starts from `last` itself: the walk costs more than it saves there.
 const match::ClosestPointFinder::Hit& closest_from(const match::ClosestPointFinder& to,
                                                    const Vec3& p, double below, Hint& last) {
-  last = last ? to.closest_or_below(p, *last, below) : to.closest(p);
+  if (!last)
+    last = to.closest(p);
+  else if (below < 0.0)
+    last = to.closest(p, *last);
+  else
+    last = to.closest_or_below(p, *last, below);
   return *last;
 }
 
@@ -129,17 +135,21 @@ constexpr int kClimbMoves = 48;
 // halved when no move gains).
 constexpr int kClimbSeeds = 6;
 TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
-                            const match::ClosestPointFinder& to, double above, Hint& last) {
+                            const match::ClosestPointFinder& to, double above, double below,
+                            Hint& last) {
   static constexpr int kDi[6] = {1, -1, 0, 0, 1, -1}, kDj[6] = {0, 0, 1, -1, -1, 1};
   auto at = [&](double u, double v) { return a + (b - a) * u + (c - a) * v; };
   constexpr int n = kSeamGrid, side = n + 1;
   std::array<double, size_t(side * side)> grid;
   grid.fill(-1.0);
-  TrianglePeak best{closest_from(to, (a + b + c) / 3.0, kExact, last).distance, (a + b + c) / 3.0};
+  // Grid points within `below` (at most `above`) of `to` may be bounded: none of them is a
+  // seed, and each is below every seed it neighbours, measured or bounded.
+  below = std::min(below, above);
+  TrianglePeak best{closest_from(to, (a + b + c) / 3.0, below, last).distance, (a + b + c) / 3.0};
   for (int i = 0; i <= n; ++i)
     for (int j = 0; i + j <= n; ++j) {
       const Vec3 p = at(i / double(n), j / double(n));
-      const double d = closest_from(to, p, kExact, last).distance;
+      const double d = closest_from(to, p, below, last).distance;
       grid[size_t(i * side + j)] = d;
       if (d > best.distance) best = {d, p};
     }
@@ -183,16 +193,18 @@ TrianglePeak climb_to_peaks(const Vec3& a, const Vec3& b, const Vec3& c,
 
 // The check's measure of one triangle: its grid of `n` intervals per side; where that comes
 // within `refine_above` of the other surface, the fine grid and the climbs to its peaks. Grid
-// points within `below` (at most refine_above) of it may be bounded (grid_peak()); the fine
-// grid and the climbs are measured exactly.
+// points within `below` (at most refine_above) of it may be bounded (grid_peak()), so the
+// result is exact where it is above `below` and at most `below` where the exact one is; the
+// climbs are measured exactly.
 TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
                               const match::ClosestPointFinder& to, int n, double refine_above,
                               double below, Hint& last) {
+  below = std::min(below, refine_above);
   // The fine grid's own maximum is the answer where it does not come near the bound.
-  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, refine_above, last);
-  const TrianglePeak coarse = grid_peak(a, b, c, to, n, std::min(below, refine_above), last);
+  if (n >= kSeamGrid) return climb_to_peaks(a, b, c, to, refine_above, below, last);
+  const TrianglePeak coarse = grid_peak(a, b, c, to, n, below, last);
   if (coarse.distance <= refine_above) return coarse;
-  const TrianglePeak fine = climb_to_peaks(a, b, c, to, refine_above, last);
+  const TrianglePeak fine = climb_to_peaks(a, b, c, to, refine_above, below, last);
   return fine.distance > coarse.distance ? fine : coarse;
 }
 
@@ -624,6 +636,7 @@ Status Planner::place_vertices(bool* changed) {
   std::vector<std::array<int32_t, 3>> qv(n);
   std::vector<uint8_t> fail_0(n), fail_n(n), fail_v(n);
   std::vector<Vec3d> moved_at(n), pos_n(n), pos_v(n);
+  Hint last_0, last_n, last_v;
   for (size_t i = 0; i < n; ++i) {
     const uint32_t v = layout_.vertices[i];
     const uint32_t k = layout_.owner[i];
@@ -646,9 +659,10 @@ Status Planner::place_vertices(bool* changed) {
       qv[i][size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
       pos_v[i][size_t(a)] = moved[size_t(a)] + double(qv[i][size_t(a)]) * step_;
     }
-    fail_0[i] = t_finder_->closest(as_float(moved)).distance > tol_;
-    fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
-    fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
+    // Only whether each is within tol_: bounded queries, each from the last of its kind.
+    fail_0[i] = closest_from(*t_finder_, as_float(moved), tol_, last_0).distance > tol_;
+    fail_n[i] = closest_from(*t_finder_, as_float(pos_n[i]), tol_, last_n).distance > tol_;
+    fail_v[i] = closest_from(*t_finder_, as_float(pos_v[i]), tol_, last_v).distance > tol_;
   }
   // Per patch mode.
   const size_t np = plan_.patches.size();
@@ -916,6 +930,7 @@ Status Planner::fit_offsets(int iterations) {
   std::vector<uint8_t> any(plan_.patches.size(), 0);
   {
     size_t at = 0;
+    Hint last;
     for (size_t i = 0; i < n; ++i) {
       const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
       const int32_t previous = mode == ResidualMode::kNormal ? plan_.residuals[at] : 0;
@@ -925,7 +940,9 @@ Status Planner::fit_offsets(int iterations) {
       const int32_t qi = int32_t(std::clamp(std::lround(offset[i] / step_), -(1l << 30), 1l << 30));
       Vec3d p;
       for (int a = 0; a < 3; ++a) p[size_t(a)] = moved[i][a] + double(qi) * step_ * dir[i][a];
-      if (t_finder_->closest(as_float(p)).distance <= kCoverFactor * tol_) q[i] = qi;
+      if (closest_from(*t_finder_, as_float(p), kCoverFactor * tol_, last).distance <=
+          kCoverFactor * tol_)
+        q[i] = qi;
       if (q[i] != 0) any[layout_.owner[i]] = 1;
     }
   }
@@ -963,6 +980,7 @@ void Planner::toward_prediction(std::span<const double> target, std::span<const 
                                 std::span<const Vec3> moved, std::span<const Vec3> dir) {
   if (!(options_.residual_slack > 0.5)) return;
   const ResidualPrediction prediction(ref_.mesh, plan_.labels, plan_.patches);
+  Hint last;
   for (uint32_t i = 0; i < layout_.vertices.size(); ++i) {
     if (plan_.patches[layout_.owner[i]].mode != ResidualMode::kNormal) continue;
     const double s = tight_[layout_.vertices[i]] ? 0.5 : std::max(0.5, slack[i]);
@@ -973,7 +991,9 @@ void Planner::toward_prediction(std::span<const double> target, std::span<const 
     int32_t& current = plan_.residuals[prediction.first(i)];
     if (r == current) continue;
     const Vec3 p = moved[i] + double(r) * step_ * dir[i];
-    if (t_finder_->closest(as_float(to_array(p))).distance <= kCoverFactor * tol_) current = r;
+    if (closest_from(*t_finder_, as_float(to_array(p)), kCoverFactor * tol_, last).distance <=
+        kCoverFactor * tol_)
+      current = r;
   }
 }
 
@@ -1463,17 +1483,26 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
     for (uint32_t v : t)
       if (v < reused_n) far.push_back(v);
   };
-  Hint last;
+  // The fine grid on every triangle: the sampled check finds places between the coarse
+  // grid's points of a reused triangle (tvmc-collision: 1.3e-3 inside a triangle whose
+  // corners, edge midpoints and centroid are within the bound), and a place it finds but
+  // this search does not is never dropped. Measured in parallel, collected in order.
+  std::vector<uint8_t> is_far(D.triangle_count(), 0);
+  parallel_ranges(
+      D.triangle_count(), thread_count(options_.match.threads),
+      [&](size_t begin, size_t end) {
+        Hint last;
+        for (size_t f = begin; f < end; ++f) {
+          const match::Tri& t = D.triangles[f];
+          is_far[f] = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
+                                       *t_finder_, kSeamGrid, refine_above(), limit, last)
+                          .distance > limit;
+        }
+      },
+      64);
   for (uint32_t f = 0; f < D.triangle_count(); ++f) {
     const match::Tri& t = D.triangles[f];
-    // The fine grid on every triangle: the sampled check finds places between the coarse
-    // grid's points of a reused triangle (tvmc-collision: 1.3e-3 inside a triangle whose
-    // corners, edge midpoints and centroid are within the bound), and a place it finds but
-    // this search does not is never dropped.
-    const bool is_far = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
-                                         *t_finder_, kSeamGrid, refine_above(), limit, last)
-                            .distance > limit;
-    if (!is_far) continue;
+    if (!is_far[f]) continue;
     if (t[0] < reused_n || t[1] < reused_n || t[2] < reused_n) {
       add_reused(t);
     } else {  // a part of a split seam triangle: the reuse nearest to it
