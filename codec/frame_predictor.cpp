@@ -636,7 +636,6 @@ Status Planner::place_vertices(bool* changed) {
   std::vector<std::array<int32_t, 3>> qv(n);
   std::vector<uint8_t> fail_0(n), fail_n(n), fail_v(n);
   std::vector<Vec3d> moved_at(n), pos_n(n), pos_v(n);
-  Hint last_0, last_n, last_v;
   for (size_t i = 0; i < n; ++i) {
     const uint32_t v = layout_.vertices[i];
     const uint32_t k = layout_.owner[i];
@@ -659,10 +658,9 @@ Status Planner::place_vertices(bool* changed) {
       qv[i][size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
       pos_v[i][size_t(a)] = moved[size_t(a)] + double(qv[i][size_t(a)]) * step_;
     }
-    // Only whether each is within tol_: bounded queries, each from the last of its kind.
-    fail_0[i] = closest_from(*t_finder_, as_float(moved), tol_, last_0).distance > tol_;
-    fail_n[i] = closest_from(*t_finder_, as_float(pos_n[i]), tol_, last_n).distance > tol_;
-    fail_v[i] = closest_from(*t_finder_, as_float(pos_v[i]), tol_, last_v).distance > tol_;
+    fail_0[i] = t_finder_->closest(as_float(moved)).distance > tol_;
+    fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
+    fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
   }
   // Per patch mode.
   const size_t np = plan_.patches.size();
