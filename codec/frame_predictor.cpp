@@ -658,10 +658,17 @@ Status Planner::place_vertices(bool* changed) {
       qv[i][size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
       pos_v[i][size_t(a)] = moved[size_t(a)] + double(qv[i][size_t(a)]) * step_;
     }
-    fail_0[i] = t_finder_->closest(as_float(moved)).distance > tol_;
-    fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
-    fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
   }
+  // Which placements leave the new frame's surface: in parallel (the images above are not, a
+  // patch map's locator keeps per-query state).
+  parallel_ranges(n, thread_count(options_.match.threads), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      if (!image[i]) continue;
+      fail_0[i] = t_finder_->closest(as_float(moved_at[i])).distance > tol_;
+      fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
+      fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
+    }
+  });
   // Per patch mode.
   const size_t np = plan_.patches.size();
   std::vector<uint64_t> count(np), failing_0(np), failing_n(np), nonzero(np);
