@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "codec/seam_fill.h"
 #include "matcher/point_kd_tree.h"
@@ -109,25 +110,57 @@ std::vector<uint32_t> irregular_edge_vertices(const std::vector<Triangle>& trian
   return out;
 }
 
+// Each vertex's link: the directed edges (b, c) opposite it in its triangles (v, b, c), the
+// first of each b in triangle order. One fan is a link that is one cycle (an inner vertex) or
+// one path (a boundary vertex): walked from the path's start, or from anywhere on a cycle, it
+// visits every edge. Sorted corners instead of maps per vertex: ids may be sparse (the seam
+// check tags reused vertices with a high bit).
 std::vector<uint32_t> pinched_vertices(const std::vector<Triangle>& triangles) {
-  std::unordered_map<uint32_t, std::unordered_map<uint32_t, uint32_t>> link;  // v: b -> c
+  struct Corner {
+    uint32_t v, b, c, order;
+  };
+  std::vector<Corner> corners;
+  corners.reserve(triangles.size() * 3);
+  uint32_t order = 0;
   for (const Triangle& t : triangles)
     for (int k = 0; k < 3; ++k)
-      link[t[size_t(k)]].emplace(t[size_t((k + 1) % 3)], t[size_t((k + 2) % 3)]);
-  std::vector<uint32_t> out;
-  for (const auto& [v, next] : link) {
+      corners.push_back({t[size_t(k)], t[size_t((k + 1) % 3)], t[size_t((k + 2) % 3)], order++});
+  std::sort(corners.begin(), corners.end(), [](const Corner& x, const Corner& y) {
+    return std::tie(x.v, x.b, x.order) < std::tie(y.v, y.b, y.order);
+  });
+  std::vector<uint32_t> out, link_b, link_c, sorted_c;
+  for (size_t first = 0; first < corners.size();) {
+    const uint32_t v = corners[first].v;
+    link_b.clear();
+    link_c.clear();
+    size_t end = first;
+    for (; end < corners.size() && corners[end].v == v; ++end)
+      if (link_b.empty() || link_b.back() != corners[end].b) {
+        link_b.push_back(corners[end].b);
+        link_c.push_back(corners[end].c);
+      }
+    first = end;
+    sorted_c = link_c;
+    std::sort(sorted_c.begin(), sorted_c.end());
+    // A path's start is a b that is no edge's c; more than one start is more than one fan.
+    size_t starts = 0, start = 0;
+    for (size_t k = 0; k < link_b.size(); ++k)
+      if (!std::binary_search(sorted_c.begin(), sorted_c.end(), link_b[k])) ++starts, start = k;
+    if (starts > 1) {
+      out.push_back(v);
+      continue;
+    }
     size_t steps = 0;
-    uint32_t at = next.begin()->first;
+    uint32_t at = link_b[start];
     do {
-      auto it = next.find(at);
-      if (it == next.end()) break;
-      at = it->second;
+      auto it = std::lower_bound(link_b.begin(), link_b.end(), at);
+      if (it == link_b.end() || *it != at) break;
+      at = link_c[size_t(it - link_b.begin())];
       ++steps;
-    } while (at != next.begin()->first && steps <= next.size());
-    if (steps < next.size()) out.push_back(v);
+    } while (at != link_b[start] && steps <= link_b.size());
+    if (steps < link_b.size()) out.push_back(v);
   }
-  std::sort(out.begin(), out.end());
-  return out;
+  return out;  // ascending: the corners are sorted by vertex
 }
 
 // The seam, by snapping and filling: every remainder vertex on a seam moves onto its nearest

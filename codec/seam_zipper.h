@@ -75,7 +75,8 @@ bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uin
 // inconsistently oriented edges).
 std::vector<uint32_t> irregular_edge_vertices(const std::vector<Triangle>& triangles);
 
-// Vertices whose triangles form more than one fan (a pinch: two sheets touching at a point).
+// Vertices whose triangles form more than one fan (a pinch: two sheets touching at a point),
+// ascending; a boundary vertex with one open fan is not one.
 // Where a directed edge is used twice, irregular_edge_vertices() tells.
 std::vector<uint32_t> pinched_vertices(const std::vector<Triangle>& triangles);
 

@@ -12,6 +12,8 @@ if(MC_BUILD_MATCHER)
     LIBS mc_predict mc_codec mc_matcher mc_corpus)
   mc_add_test(NAME same_connectivity_test SOURCES same_connectivity_test.cpp
     LIBS mc_predict mc_codec mc_format)
+  mc_add_test(NAME seam_zipper_test SOURCES seam_zipper_test.cpp
+    LIBS mc_predict mc_codec mc_matcher)
 endif()
 # mesh-io: begin
 mc_add_test(NAME obj_io_test SOURCES obj_io_test.cpp LIBS mc_codec mc_format)
