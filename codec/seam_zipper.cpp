@@ -91,19 +91,28 @@ bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uin
   return true;
 }
 
+// Sorted directed edge keys, each run one edge's uses; the reverse found by binary search.
 std::vector<uint32_t> irregular_edge_vertices(const std::vector<Triangle>& triangles) {
-  std::unordered_map<uint64_t, int> directed;
+  std::vector<uint64_t> directed;
   directed.reserve(triangles.size() * 3);
   for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) ++directed[edge_key(t[size_t(k)], t[size_t((k + 1) % 3)])];
+    for (int k = 0; k < 3; ++k) directed.push_back(edge_key(t[size_t(k)], t[size_t((k + 1) % 3)]));
+  std::sort(directed.begin(), directed.end());
+  auto uses = [&](uint64_t key) {
+    const auto range = std::equal_range(directed.begin(), directed.end(), key);
+    return size_t(range.second - range.first);
+  };
   std::vector<uint32_t> out;
-  for (const auto& [key, n] : directed) {
+  for (size_t first = 0; first < directed.size();) {
+    const uint64_t key = directed[first];
+    size_t end = first + 1;
+    while (end < directed.size() && directed[end] == key) ++end;
     const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
-    auto it = directed.find(edge_key(b, a));
-    if (n > 1 || it == directed.end() || it->second > 1) {
+    if (end - first > 1 || uses(edge_key(b, a)) != 1) {
       out.push_back(a);
       out.push_back(b);
     }
+    first = end;
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
