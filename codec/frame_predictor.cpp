@@ -442,9 +442,9 @@ constexpr double kCoverFactor = 2.0;
 // edge midpoints and centroid (largest_grid_distance()) and on kCheckSamples area-weighted
 // samples (the samples of match::surface_distance() for the same seeds, but measured from
 // the closest-point finders the plan already has); still a sample, so a plan must stay under
-// this fraction of the bound. (With 20000 samples
-// only and no margin, mcbench's own samples found 1.108e-3 on rigid30; a margin of 0.97 cost
-// static30 a third of its predicted frames against 0.99.)
+// this fraction of the bound. (With 20000 samples only and no margin, mcbench's own samples
+// found 1.108e-3 on rigid30; a margin of 0.97 cost static30 a third of its predicted frames
+// against 0.99.)
 constexpr uint32_t kCheckSamples = 60000;
 constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded frame's: the next
 // Plans redone with rounded residuals around the far places before reuse is dropped there.
