@@ -64,7 +64,9 @@ TEST(ClosestPoint, BelowGivesABoundAndIsExactAboveIt) {
     } else {
       ++bounded;
     }
-    if (exact > below) EXPECT_NEAR(hit.distance, exact, 1e-12) << "point " << k;
+    if (exact > below) {
+      EXPECT_NEAR(hit.distance, exact, 1e-12) << "point " << k;
+    }
     last = hit;
   }
   // Both branches ran: consecutive points here are near each other only by chance, so the
