@@ -31,10 +31,11 @@ class ClosestPointFinder {
   // The same point, found faster when `hint` (a hit of this finder) is near it: the search
   // starts from the hint's distance instead of the nearest triangle centre's.
   Hit closest(const Vec3& p, const Hit& hint) const;
-  // For a largest distance, where most points need not be measured exactly: the nearest point
-  // on the triangles around `hint` (sharing a corner with it) when that is within `below`, an
-  // upper bound of the distance; otherwise the closest point, as closest(). So the distance
-  // returned is exact whenever it is above `below`.
+  // For a largest distance, where most points need not be measured exactly: a short walk from
+  // the hint's triangle (to the triangles around the corner or edge where p projects, at most
+  // 3 steps) and, when the nearest point found there is within `below`, that point (a point of
+  // the surface, so an upper bound of the distance); otherwise the closest point, as closest().
+  // So the distance returned is exact whenever it is above `below`.
   Hit closest_or_below(const Vec3& p, const Hit& hint, double below) const;
 
   struct Impl;
