@@ -82,11 +82,15 @@ TEST(ClosestPoint, BelowFromAHintOnTheOtherSide) {
   const ClosestPointFinder::Hit far_hint = finder->closest(Vec3(0, 0, -2));
   const Vec3 p(0.0, 0.0, 1.2);
   const ClosestPointFinder::Hit exact = finder->closest(p);
-  // The walk cannot reach the other pole in its few steps: a small `below` gets the exact hit.
-  const ClosestPointFinder::Hit hit = finder->closest_or_below(p, far_hint, 0.5);
-  EXPECT_NEAR(hit.distance, exact.distance, 1e-12);
-  // A generous one may be met by any point of the surface.
-  EXPECT_LE(finder->closest_or_below(p, far_hint, 10.0).distance, 10.0);
+  ASSERT_NEAR(exact.distance, 0.2, 1e-9);
+  // Below the exact distance nothing but the closest point will do, from any hint.
+  EXPECT_NEAR(finder->closest_or_below(p, far_hint, 0.1).distance, exact.distance, 1e-12);
+  // Above the hint's own distance (about 2.2) the walk stops at once with a bound: a point of
+  // the surface far from the closest one, within `below`.
+  const ClosestPointFinder::Hit bound = finder->closest_or_below(p, far_hint, 2.5);
+  EXPECT_LE(bound.distance, 2.5);
+  EXPECT_GT(bound.distance, 2.0);
+  EXPECT_NEAR(finder->closest(bound.point).distance, 0.0, 1e-9);
 }
 
 TEST(AreaSamples, LieOnTheirTrianglesInProportionToArea) {
