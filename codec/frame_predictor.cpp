@@ -451,6 +451,9 @@ constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded fram
 constexpr int kMaxTightenings = 3;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
+// The fit's rows pull only by what they deviate beyond this fraction of the bound (the dead
+// zone of fit_offsets(); spec/MATCHING.md "Fitting the residuals": 0.6, 0.7, 0.8 measured).
+constexpr double kFitDeadZone = 0.7;
 // A failed check drops the reuse around the decoded triangles farther than a fraction of the
 // bound from the new frame (either way): 0.95 in the first three rounds, then 0.7 (the broad
 // rule). (0.7 from the first round cut static30 frames to 90% reuse, 2.5-3.5 KB, where the only
@@ -622,8 +625,11 @@ bool Planner::drop_chords() {
   return !drop.empty();
 }
 
-// Residuals of every reused vertex; a patch codes along normals unless more than 2% of its
-// vertices then miss the surface, else as vectors. Vertices without an image or still beyond
+// The residual mode of every patch and the vertices the fit must move. Residuals start at zero
+// (the rigid motion alone) and the fit (fit_offsets()) gives normal offsets only where the
+// surfaces are too far apart; a patch codes vectors (its vertices' images, quantized) where
+// more than 10% of its vertices lie beyond the tolerance after the rigid motion and more than
+// 2% still miss the surface along their normals. Vertices without an image or still beyond
 // the tolerance, and triangles that fold, leave the reuse.
 Status Planner::place_vertices(bool* changed) {
   *changed = false;
@@ -679,17 +685,16 @@ Status Planner::place_vertices(bool* changed) {
     failing_n[k] += fail_n[i];
     nonzero[k] += qn[i] != 0;
   }
-  // No residuals where the rigid motion alone keeps at least 90% of the vertices within the
-  // tolerance (the "skippable per patch"): the others are marked for the fit, which
-  // switches the patch to normal residuals only if one of them needs a nonzero offset.
+  // No residuals to start with (the "skippable per patch"): the vertices beyond the
+  // tolerance are marked for the fit, which switches the patch to normal residuals only if one
+  // of them needs a nonzero offset (spec/MATCHING.md "Fitting the residuals": starting every
+  // vertex from its projection onto the new frame, as before session 13, cost static30 76% more
+  // bytes with the same dead zone).
   for (size_t k = 0; k < np; ++k) {
     if (count[k] == 0) continue;
-    ResidualMode mode = ResidualMode::kNormal;
-    if (nonzero[k] == 0 || failing_0[k] * 10 <= count[k])
-      mode = ResidualMode::kNone;
-    else if (failing_n[k] * 50 > count[k])
-      mode = ResidualMode::kVector;
-    plan_.patches[k].mode = mode;
+    const bool vectors =
+        nonzero[k] != 0 && failing_0[k] * 10 > count[k] && failing_n[k] * 50 > count[k];
+    plan_.patches[k].mode = vectors ? ResidualMode::kVector : ResidualMode::kNone;
   }
   plan_.residuals.clear();
   needs_fit_.assign(n, 0);
@@ -702,12 +707,9 @@ Status Planner::place_vertices(bool* changed) {
     const bool fails = mode == ResidualMode::kVector ? fail_v[i] : fail_n[i];
     needs_fit_[i] = mode == ResidualMode::kNone && fail_0[i];
     if (fails) bad.push_back(layout_.vertices[i]);
-    if (mode == ResidualMode::kNormal) plan_.residuals.push_back(qn[i]);
     if (mode == ResidualMode::kVector)
       for (int a = 0; a < 3; ++a) plan_.residuals.push_back(qv[i][size_t(a)]);
-    decoded[i] = mode == ResidualMode::kVector ? pos_v[i]
-                 : mode == ResidualMode::kNone ? moved_at[i]
-                                               : pos_n[i];
+    decoded[i] = mode == ResidualMode::kVector ? pos_v[i] : moved_at[i];
   }
   // Folds: a reused triangle whose decoded normal turns away from its moved reference normal.
   std::vector<uint32_t> folded;
@@ -737,32 +739,38 @@ Status Planner::place_vertices(bool* changed) {
 // next is 1.3-1.8e-3 of the diagonal away from it at worst, 2.2e-4 RMS). A few Gauss-Newton
 // steps of the linear least-squares problem
 //
-//   min  sum_rows (r - J ds)^2 + lambda |ds|^2 + mu sum_edges (ds_i - ds_j)^2
+//   min  sum_rows z(r - J ds)^2 + lambda |ds|^2 + mu sum_edges (ds_i - ds_j)^2,
+//   z(x) = sign(x) max(0, |x| - kFitDeadZone x bound)
 //
-// over the normal offsets ds of the free vertices move the reused surface onto the new one in
-// the least-squares sense, as surface fitting does (Hoppe et al., "Mesh optimization",
-// SIGGRAPH 1993, the vertex-position step). Rows are two-sided, as the Hausdorff distance is:
+// over the normal offsets ds of the free vertices move the reused surface towards the new one
+// as surface fitting does (Hoppe et al., "Mesh optimization", SIGGRAPH 1993, the
+// vertex-position step), but with a dead zone (the epsilon-insensitive loss of support vector
+// regression, Vapnik 1995): a row closer than 0.7 x the bound pulls nothing, so the offsets go
+// where the bound needs them and stay zero elsewhere, which is what costs the fewest bits. (Plain
+// least squares pulled every vertex onto the other tessellation: on static30 a third of the
+// residuals were nonzero, 7.1x per-frame Draco at equal RMS against 11.9x now.) Rows are
+// two-sided, as the Hausdorff distance is:
 // each new-frame vertex and triangle centroid against its closest reused triangle (J:
 // barycentric weight times the cosine between the corner's offset direction and the triangle
 // normal), and each reused vertex and triangle centroid against its closest new-frame
 // triangle. (Measured on static 0-3: without the reused centroids the sampled distance from
 // the decoded frame stayed 1.1-1.6e-3; Phong-projected targets, Boubekeur & Alexa 2008, and
-// reweighting towards the largest rows did not help.) Free are the vertices of patches coded along
-// normals and, in patches that need no residuals, the two rings around the places where the
-// two surfaces are more than 0.6 x the bound apart (elsewhere the residuals stay zero; on the
-// 3k-vertex corpus the rings cover nearly every vertex). A patch with a nonzero offset is then
-// coded along normals. Offsets that would take a vertex beyond the bound (twice the
-// tolerance) from the new surface are not taken. The fitted offsets are then quantized with
-// the slack the rows leave (toward_prediction below).
+// reweighting towards the largest rows did not help.) Free are the vertices beyond the tolerance
+// after the rigid motion (place_vertices()) and the two rings around the places where the two
+// surfaces are more than 0.6 x the bound apart; the others keep offset zero. A patch with a
+// nonzero offset is then coded along normals. Offsets that would take a vertex beyond the bound
+// (twice the tolerance) from the new surface are not taken. The fitted offsets are then quantized
+// with the slack the rows leave (toward_prediction below).
 Status Planner::fit_offsets(int iterations) {
   const size_t n = layout_.vertices.size();
   if (n == 0 || iterations <= 0) return Status();
   std::vector<RigidMotion> motions;
   for (const PatchMotion& p : plan_.patches) motions.push_back(dequantize_motion(p, step_));
-  // Current placement: offsets along the moved normal (kNone: 0); vector-coded vertices fixed.
+  // Current placement (place_vertices()): the rigid motion, offsets 0 along the moved normal;
+  // vector-coded vertices fixed at their images.
   std::vector<Vec3> moved(n), dir(n);
   std::vector<double> offset(n, 0.0);
-  std::vector<uint8_t> vector_coded(n, 0), normal_coded(n, 0);
+  std::vector<uint8_t> vector_coded(n, 0);
   {
     size_t at = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -773,10 +781,7 @@ Status Planner::fit_offsets(int iterations) {
                             double(ref_.mesh.positions[v][2])}));
       dir[i] = to_eigen(m.rotate(normals_[v]));
       const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
-      if (mode == ResidualMode::kNormal) {
-        normal_coded[i] = 1;
-        offset[i] = double(plan_.residuals[at]) * step_;
-      } else if (mode == ResidualMode::kVector) {
+      if (mode == ResidualMode::kVector) {
         vector_coded[i] = 1;
         for (int a = 0; a < 3; ++a) moved[i][a] += double(plan_.residuals[at + size_t(a)]) * step_;
       }
@@ -794,6 +799,7 @@ Status Planner::fit_offsets(int iterations) {
   A.triangles = tris;
   const match::Adjacency a_nb = match::vertex_neighbours(A);
   const double trigger = 0.6 * options_.max_error * diag_;
+  const double dead_zone = kFitDeadZone * options_.max_error * diag_;
   const double lambda = 0.05, mu = 0.1;
   struct Row {
     std::array<uint32_t, 3> v;
@@ -801,7 +807,7 @@ Status Planner::fit_offsets(int iterations) {
     double r;
   };
   std::vector<uint8_t> free(n, 0);
-  for (size_t i = 0; i < n; ++i) free[i] = normal_coded[i] || needs_fit_[i];
+  for (size_t i = 0; i < n; ++i) free[i] = needs_fit_[i];
   // The last iteration's rows, updated by its step (linearly): the deviation the fit leaves.
   std::vector<Row> rows;
   for (int it = 0; it < iterations; ++it) {
@@ -885,10 +891,13 @@ Status Planner::fit_offsets(int iterations) {
     std::vector<Eigen::Triplet<double>> entries;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m);
     for (const Row& row : rows) {
+      // The dead zone: a row within it pulls nothing; beyond it, only by what is beyond.
+      if (std::abs(row.r) <= dead_zone) continue;
+      const double r = row.r > 0 ? row.r - dead_zone : row.r + dead_zone;
       for (int a = 0; a < 3; ++a) {
         const uint32_t ua = unknown[row.v[size_t(a)]];
         if (ua == kNone || row.j[size_t(a)] == 0.0) continue;
-        rhs[ua] += row.j[size_t(a)] * row.r;
+        rhs[ua] += row.j[size_t(a)] * r;
         for (int b = 0; b < 3; ++b) {
           const uint32_t ub = unknown[row.v[size_t(b)]];
           if (ub != kNone && row.j[size_t(b)] != 0.0)
@@ -930,17 +939,12 @@ Status Planner::fit_offsets(int iterations) {
         double& sv = slack[row.v[size_t(a)]];
         sv = std::min(sv, (budget - std::abs(row.r)) / step_);
       }
-  // Quantize; keep a vertex's previous placement where the new one leaves the bound.
+  // Quantize; a vertex stays at the rigid motion where its offset would leave the bound.
   std::vector<int32_t> q(n, 0);
   std::vector<uint8_t> any(plan_.patches.size(), 0);
   {
-    size_t at = 0;
     Hint last;
     for (size_t i = 0; i < n; ++i) {
-      const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
-      const int32_t previous = mode == ResidualMode::kNormal ? plan_.residuals[at] : 0;
-      at += size_t(residual_count(mode));
-      q[i] = previous;
       if (vector_coded[i] || !free[i]) continue;
       const int32_t qi = int32_t(std::clamp(std::lround(offset[i] / step_), -(1l << 30), 1l << 30));
       Vec3d p;
@@ -956,13 +960,18 @@ Status Planner::fit_offsets(int iterations) {
   for (size_t k = 0; k < plan_.patches.size(); ++k)
     if (plan_.patches[k].mode == ResidualMode::kNone && any[k])
       plan_.patches[k].mode = ResidualMode::kNormal;
+  // The vertices the fit left at zero are rounded (they stay zero): with slack, the nonzero
+  // residuals around them would spread into them as their prediction, a delta of 0 for the
+  // coder but a step off each (at equal RMS: tvmc-collision 2.06 -> 2.09x, static30 11.9 ->
+  // 12.5x, rigid30 11.2 -> 10.3x; spec/MATCHING.md "Dead zone").
   std::vector<double> target(n);
-  for (size_t i = 0; i < n; ++i) target[i] = offset[i] / step_;
+  for (size_t i = 0; i < n; ++i) {
+    target[i] = offset[i] / step_;
+    if (!free[i]) slack[i] = 0.5;
+  }
   for (size_t i = 0; i < n; ++i) {
     const uint32_t k = layout_.owner[i];
-    const ResidualMode old_mode = vector_coded[i]   ? ResidualMode::kVector
-                                  : normal_coded[i] ? ResidualMode::kNormal
-                                                    : ResidualMode::kNone;
+    const ResidualMode old_mode = vector_coded[i] ? ResidualMode::kVector : ResidualMode::kNone;
     const ResidualMode mode = plan_.patches[k].mode;
     if (mode == ResidualMode::kVector)
       for (int a = 0; a < 3; ++a) residuals.push_back(plan_.residuals[at + size_t(a)]);

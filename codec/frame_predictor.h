@@ -8,15 +8,18 @@
 //
 //   1. labels the reference triangles of the patches and quantizes each patch's rigid
 //      motion (codec/predicted_frame.h);
-//   2. places every reused vertex at its image on the new frame (the bijective map's, or the
-//      closest point), coded as a quantized residual along the rotated vertex normal (or as a
-//      vector where the normal alone misses the surface by more than the tolerance; none
-//      where the motion alone fits); vertices still beyond the tolerance, folded triangles,
-//      and triangles that would make the reused region non-manifold are dropped from the
-//      reuse, and the placement is redone until nothing changes; then fits the normal
-//      residuals to the new surface by two-sided least squares, and takes for each the
-//      integer nearest to the decoder's prediction within `residual_slack` steps of its
-//      fitted value (capped where the fit leaves little room under the bound);
+//   2. finds each reused vertex's image on the new frame (the bijective map's, or the closest
+//      point); a patch codes no residuals to begin with (the rigid motion alone), or vectors
+//      to the images where many of its vertices lie beyond the tolerance and their normals
+//      miss the surface; vertices whose image is beyond the tolerance along the normal, folded
+//      triangles, and triangles that would make the reused region non-manifold are dropped
+//      from the reuse, and this is redone until nothing changes; then fits normal offsets of
+//      the vertices beyond the tolerance and the rings around them by two-sided least squares
+//      with a dead zone (a row within 0.7x the bound pulls nothing, so offsets stay zero where
+//      the bound does not need them; a patch with a nonzero offset codes normal residuals),
+//      and takes for each fitted vertex the integer nearest to the decoder's prediction within
+//      `residual_slack` steps of its fitted value (capped where the fit leaves little room
+//      under the bound);
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
 //   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex, keeping
@@ -72,11 +75,12 @@ struct PredictorOptions {
   match::MatchOptions match;  // seeding defaults to kIdentity (consecutive frames)
   uint32_t min_component_triangles = 32;  // smaller reused components are not worth a seam
   int fit_iterations = 4;  // Gauss-Newton steps fitting reused vertices to the new frame
-  // Rate-distortion choice of the normal residuals: each may be any integer within this many
-  // quantization steps of its fitted offset, and the one nearest to the decoder's prediction
-  // is taken (0.5: plain rounding). Where the decoded frame would then exceed the bound, the
-  // residuals around the place go back to rounding before any reuse is dropped.
-  // Measured on static and rigid frames 0-7 (spec/MATCHING.md, "Reuse in the codec"): 1.5.
+  // Rate-distortion choice of the normal residuals of the vertices the fit moved: each may be
+  // any integer within this many quantization steps of its fitted offset, and the one nearest
+  // to the decoder's prediction is taken (0.5: plain rounding; the vertices the fit left at
+  // zero are always rounded). Where the decoded frame would then exceed the bound, the
+  // residuals around the place go back to rounding before any reuse is dropped. Measured on
+  // static, rigid and tvmc-collision (spec/MATCHING.md, "Reuse in the codec", "Dead zone"): 1.5.
   double residual_slack = 1.5;
   int max_rounds = 6;                    // plans tried (the last drops whole components)
   int max_seam_repairs = 10;  // seams that could not be closed, planned again without a round

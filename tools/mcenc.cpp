@@ -296,8 +296,8 @@ int main(int argc, char** argv) {
                  "largest error of reused geometry, relative to the bounding-box diagonal")
       ->capture_default_str();
   app.add_option("--residual-slack", o.residual_slack,
-                 "residuals may be this many quantization steps off their fitted value to "
-                 "cost fewer bits (0.5: rounding; 0.5-8)")
+                 "fitted residuals may be this many quantization steps off their fitted value "
+                 "to cost fewer bits (0.5: rounding; 0.5-8)")
       ->capture_default_str();
   app.add_option("--seeding", o.seeding,
                  "patch seeds: identity (consecutive frames, fast) or descriptors (thesis ch. 3)")

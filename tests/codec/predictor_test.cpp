@@ -98,15 +98,16 @@ std::vector<Mesh>* PredictedStatic::frames_ = nullptr;
 Encoded* PredictedStatic::encoded_ = nullptr;
 
 // A shape that is only re-tessellated is rebuilt from its reference: measured 4 of 4 frames
-// predicted, each 4.8-9.0% of its keyframe (13-16% before the rate-distortion residuals and
-// the format 1.2 residual coder), 99.3-100% of the area reused.
+// predicted, each 1.8-3.2% of its keyframe, all of the area reused (4.8-9.0% and 99.3-100% before
+// the fit's dead zone of session 13; 13-16% before the rate-distortion residuals and the format
+// 1.2 residual coder).
 TEST_F(PredictedStatic, PredictsAndSavesBytes) {
   uint32_t predicted = 0;
   for (const FrameStats& s : encoded_->stats)
     if (s.type == fmt::FrameType::kPredicted) {
       ++predicted;
-      EXPECT_LT(s.bytes * 6, s.draco_bytes) << "frame " << s.index;
-      EXPECT_GT(s.reused_area_fraction, 0.9) << "frame " << s.index;
+      EXPECT_LT(s.bytes * 20, s.draco_bytes) << "frame " << s.index;
+      EXPECT_GT(s.reused_area_fraction, 0.99) << "frame " << s.index;
     }
   EXPECT_GE(predicted, 3u);
 }
@@ -122,21 +123,6 @@ TEST_F(PredictedStatic, WholeComponentReuseNeedsNoRemainder) {
       EXPECT_EQ(s.decoded_vertices, encoded_->reconstructions[s.index - 1].mesh.vertex_count());
     }
   EXPECT_TRUE(whole);
-}
-
-// The remainders' seam vertices are welded by position (format 1.3), not by the weld
-// attribute: the encoder's check of the decoder's weld rule passes on these seams.
-TEST_F(PredictedStatic, RemaindersAreWeldedByPosition) {
-  uint32_t welded = 0;
-  for (const FrameStats& s : encoded_->stats)
-    if (s.type == fmt::FrameType::kPredicted && s.remainder_bytes > 0) {
-      ++welded;
-      EXPECT_GT(s.weld_radius, 0u) << "frame " << s.index;
-      EXPECT_LE(s.weld_radius, kMaxWeldRadius) << "frame " << s.index;
-    }
-  EXPECT_GE(welded, 1u);
-  const std::vector<uint8_t>& bytes = encoded_->bytes;
-  EXPECT_GE(bytes[6] | bytes[7] << 8, 3);  // format 1.3 or later: position welds need 1.3
 }
 
 TEST_F(PredictedStatic, DecoderReproducesTheEncodersReconstruction) {
@@ -237,12 +223,13 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
 }
 
 // --predicted-limit: a predicted frame is written only below that fraction of its keyframe.
-// The static frames' predicted forms are 5-10% of their keyframes: at 0.6 they are predicted,
-// at 0.02 every frame is a keyframe, and the report says the predicted form was too large.
+// The static frames' predicted forms are 1.8-3.2% of their keyframes: at 0.6 they are predicted;
+// at 0.001 (8 bytes of a 7.8 KB keyframe, less than one patch record) every frame is a
+// keyframe, and the report says the predicted form was too large.
 TEST(Predictor, PredictedFramesAboveTheLimitBecomeKeyframes) {
   const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kStatic, 3);
   const Encoded loose = encode(frames, PredictorOptions().max_error, 0.6);
-  const Encoded strict = encode(frames, PredictorOptions().max_error, 0.02);
+  const Encoded strict = encode(frames, PredictorOptions().max_error, 0.001);
   for (size_t i = 1; i < frames.size(); ++i) {
     EXPECT_EQ(loose.stats[i].type, fmt::FrameType::kPredicted) << "frame " << i;
     EXPECT_EQ(strict.stats[i].type, fmt::FrameType::kKeyframe) << "frame " << i;
@@ -370,6 +357,25 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
   expect_closed_within_bound(p, 21);
 }
 
+// The remainder's seam vertices are welded by position (format 1.3), not by the weld
+// attribute: the encoder's check of the decoder's weld rule passes on this seam. (tvmc-collision
+// frame 45 from a keyframe of frame 44; the static corpus frames reuse their whole reference
+// since session 13 and have no remainder.)
+TEST(Predictor, RemaindersAreWeldedByPosition) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  TvmcPrediction p;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &p));
+  ASSERT_FALSE(p.payload.empty());
+  EXPECT_EQ(p.payload[0] & 0x02, 0x02);
+  auto frame = parse_predicted_frame(p.payload, p.reference.mesh, uint64_t(1) << 28);
+  ASSERT_TRUE(frame.ok()) << frame.status().to_string();
+  EXPECT_FALSE(frame->remainder.empty());
+  EXPECT_GT(frame->weld_radius, 0u);
+  EXPECT_LE(frame->weld_radius, kMaxWeldRadius);
+  expect_closed_within_bound(p, 45);
+}
+
 // Format 1.4: the seam's fill triangles (all corners reused) are not coded; the decoder cuts
 // them by the fill rule (codec/seam_fill.h). tvmc-collision frame 45 from a keyframe of frame
 // 44 has a seam with a fill: its payload sets Flags bit 2, and decodes closed and within the
@@ -448,49 +454,51 @@ TEST(Predictor, PayloadDoesNotDependOnTheThreadCount) {
   EXPECT_EQ(one.payload, three.payload);
 }
 
-// Rate-distortion residuals (PredictorOptions::residual_slack): a residual may be any integer
-// within the slack of its fitted offset, and the one equal to the decoder's prediction costs
-// least. On a re-tessellated static frame that codes fewer bits than rounding, leaves more
-// residuals equal to their prediction, and still keeps the decoded frame within the bound.
-TEST(Predictor, ResidualSlackCostsFewerBitsWithinTheBound) {
-  const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kStatic, 5);
+// Rate-distortion residuals (PredictorOptions::residual_slack): a residual the fit moved may be
+// any integer within the slack of its fitted offset, and the one equal to the decoder's
+// prediction costs least. On tvmc-collision frame 45 from a keyframe of frame 44 the default
+// slack leaves more residuals equal to their prediction than rounding does (2,187 against 2,149
+// when written), and the decoded frame stays within the bound. (Since the fit's dead zone,
+// session 13, that no longer makes the frame much smaller: 1,912 against 1,925 bytes here, and
+// on frame 21 5,295 against 5,271; spec/MATCHING.md "Dead zone".)
+TEST(Predictor, ResidualSlackMovesResidualsOntoTheirPredictionWithinTheBound) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  auto previous = read_mesh(dir + "mesh_0044.obj");
+  auto next = read_mesh(dir + "mesh_0045.obj");
+  ASSERT_TRUE(previous.ok() && next.ok());
   const KeyframeSettings settings;
-  auto key = encode_keyframe(frames[3], settings);
+  auto key = encode_keyframe(*previous, settings);
   ASSERT_TRUE(key.ok());
   auto key_mesh = decode_keyframe(*key);
   ASSERT_TRUE(key_mesh.ok());
   const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
-  struct Result {
-    size_t bytes = 0;
-    size_t at_prediction = 0;  // residuals equal to their prediction
-  };
-  auto predict = [&](double slack) -> Result {
+  auto at_prediction = [&](double slack) -> size_t {  // residuals equal to their prediction
     PredictorOptions po;
     po.residual_slack = slack;
     MatcherPredictor predictor(po);
-    auto plan = predictor.predict(reference, frames[4], settings, 0);
+    auto plan = predictor.predict(reference, *next, settings, 0);
     EXPECT_TRUE(plan.ok() && plan->has_value()) << "slack " << slack;
-    if (!plan.ok() || !plan->has_value()) return {};
+    if (!plan.ok() || !plan->has_value()) return 0;
     const PredictedFrame& f = **plan;
     auto bytes = serialize_predicted_frame(f, reference.mesh);
     EXPECT_TRUE(bytes.ok());
+    if (!bytes.ok()) return 0;
     auto decoded =
         decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
     EXPECT_TRUE(decoded.ok());
-    if (!bytes.ok() || !decoded.ok()) return {};
-    EXPECT_LE(hausdorff_rel(frames[4], decoded->mesh), po.max_error) << "slack " << slack;
-    Result r{bytes->size(), 0};
+    if (!decoded.ok()) return 0;
+    EXPECT_LE(hausdorff_rel(*next, decoded->mesh), po.max_error) << "slack " << slack;
+    size_t count = 0;
     const ResidualPrediction prediction(reference.mesh, f.labels, f.patches);
     const size_t n = reuse_layout(reference.mesh, f.labels).vertices.size();
     for (uint32_t i = 0; i < uint32_t(n); ++i)
       for (int c = 0; c < prediction.count(i); ++c)
-        r.at_prediction +=
+        count +=
             f.residuals[prediction.first(i) + uint32_t(c)] == prediction.predict(f.residuals, i, c);
-    return r;
+    return count;
   };
-  const Result rounded = predict(0.5), slack = predict(PredictorOptions().residual_slack);
-  EXPECT_GT(slack.at_prediction, rounded.at_prediction);
-  EXPECT_LT(slack.bytes * 10, rounded.bytes * 9);  // at least 10% smaller
+  EXPECT_GT(at_prediction(PredictorOptions().residual_slack), at_prediction(0.5));
 }
 
 // The encoder passes its keyframe's size: once the plan's remainder alone is that large (it only
