@@ -478,8 +478,12 @@ constexpr const char* kNotSmaller =
 // (spec/MATCHING.md "Checks", "Peaks, session 11").
 constexpr double kSampledMargin = 0.99;
 // Triangles whose coarse grid comes within this fraction of the bound are checked on the fine
-// grid (largest_grid_distance()).
-constexpr double kRefineFraction = 0.8;
+// grid (largest_grid_distance()). A distance can peak between the coarse grid's points at
+// 1.4x their largest: with 0.8, four decoded frames were 1.004-1.044e-3 off their originals on a
+// grid of 64 intervals per triangle (static30 frame 20 of session 12's stream; rigid30 frame 26
+// and tvmc-collision frames 18 and 30 with the dead zone), each on a triangle whose coarse grid
+// read 7.0-7.4e-4 (spec/MATCHING.md "Peaks between the coarse grid's points, session 13").
+constexpr double kRefineFraction = 0.6;
 
 double Planner::refine_above() const { return kRefineFraction * options_.max_error * diag_; }
 
