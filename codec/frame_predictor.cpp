@@ -452,7 +452,7 @@ constexpr int kMaxTightenings = 3;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
 // The fit's rows pull only by what they deviate beyond this fraction of the bound (the dead
-// zone of fit_offsets(); spec/MATCHING.md "Fitting the residuals": 0.6, 0.7, 0.8 measured).
+// zone of fit_offsets(); spec/MATCHING.md "Dead zone": 0.6, 0.7, 0.75, 0.8 measured).
 constexpr double kFitDeadZone = 0.7;
 // A failed check drops the reuse around the decoded triangles farther than a fraction of the
 // bound from the new frame (either way): 0.95 in the first three rounds, then 0.7 (the broad
@@ -691,7 +691,7 @@ Status Planner::place_vertices(bool* changed) {
   }
   // No residuals to start with (the "skippable per patch"): the vertices beyond the
   // tolerance are marked for the fit, which switches the patch to normal residuals only if one
-  // of them needs a nonzero offset (spec/MATCHING.md "Fitting the residuals": starting every
+  // of them needs a nonzero offset (spec/MATCHING.md "Dead zone": starting every
   // vertex from its projection onto the new frame, as before session 13, cost static30 76% more
   // bytes with the same dead zone).
   for (size_t k = 0; k < np; ++k) {
@@ -752,7 +752,7 @@ Status Planner::place_vertices(bool* changed) {
 // regression, Vapnik 1995): a row closer than 0.7 x the bound pulls nothing, so the offsets go
 // where the bound needs them and stay zero elsewhere, which is what costs the fewest bits. (Plain
 // least squares pulled every vertex onto the other tessellation: on static30 a third of the
-// residuals were nonzero, 7.1x per-frame Draco at equal RMS against 11.9x now.) Rows are
+// residuals were nonzero, 7.1x per-frame Draco at equal RMS against 12.5x now.) Rows are
 // two-sided, as the Hausdorff distance is:
 // each new-frame vertex and triangle centroid against its closest reused triangle (J:
 // barycentric weight times the cosine between the corner's offset direction and the triangle
