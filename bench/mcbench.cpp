@@ -11,7 +11,10 @@
 //   mcbench [--qp 11] [--cl 7] [--ref-qp-min 6] [--ref-qp-max 16] [--samples 10000]
 //           [--timing-repeats 5] [--json FILE] SEQUENCE...  (SEQUENCE: [name=]dir, glob, pattern)
 // Decode times are the fastest of --timing-repeats runs (in memory, frames kept), encode
-// times one run; the codec's encode time includes its closed-loop decode.
+// times one run; the codec's encode time includes its closed-loop decode. --grid N also
+// measures the codec's Hausdorff distance on a grid of N intervals per side on every triangle
+// of each frame and its original (match::grid_hausdorff()): random samples miss the peaks
+// inside triangles (spec/MATCHING.md "Peaks between the coarse grid's points").
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -45,6 +48,7 @@ using bench::EqualError;
 struct Options {
   int qp = 11, cl = 7, ref_qp_min = 6, ref_qp_max = 16;
   uint32_t samples = 10000;
+  uint32_t grid = 0;       // --grid: intervals per side of the codec's grid Hausdorff (0: off)
   int timing_repeats = 5;  // decode times are the fastest of this many runs
   bool intra = false;      // keyframes only (format 1.0); else predicted frames too
   uint32_t gop = 30;
@@ -159,7 +163,22 @@ struct CodecRun {
   uint64_t bytes = 0;
   double encode_seconds = 0, decode_seconds = 0;
   SequenceError error;
+  std::optional<double> grid_hausdorff;  // with --grid: max over frames, relative
+  uint32_t grid_intervals = 0;
 };
+
+// The largest grid Hausdorff distance of the decoded frames (match::grid_hausdorff()),
+// relative to each original frame's diagonal.
+StatusOr<double> measure_grid_hausdorff(const Sequence& seq, const std::vector<Mesh>& decoded,
+                                        uint32_t intervals) {
+  double largest = 0;
+  for (size_t f = 0; f < seq.frames.size(); ++f) {
+    MC_ASSIGN_OR_RETURN(double d, match::grid_hausdorff(to_surface(seq.frames[f]),
+                                                        to_surface(decoded[f]), intervals));
+    largest = std::max(largest, d / seq.diagonals[f]);
+  }
+  return largest;
+}
 
 StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   CodecRun run;
@@ -202,6 +221,10 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
     decoded = std::move(frames);
   }
   MC_ASSIGN_OR_RETURN(run.error, measure_error(seq, decoded, opt.samples));
+  if (opt.grid > 0) {
+    MC_ASSIGN_OR_RETURN(run.grid_hausdorff, measure_grid_hausdorff(seq, decoded, opt.grid));
+    run.grid_intervals = opt.grid;
+  }
   return run;
 }
 
@@ -308,6 +331,9 @@ void print_table(const Result& r, const Options& opt) {
               8.0 * double(r.draco.bytes) / n);
   std::printf("| Hausdorff / diagonal (.mcs / Draco) | %.3e / %.3e |\n",
               r.codec.error.hausdorff, r.draco.error.hausdorff);
+  if (r.codec.grid_hausdorff)
+    std::printf("| Hausdorff / diagonal on a grid of %u intervals (.mcs) | %.3e |\n",
+                r.codec.grid_intervals, *r.codec.grid_hausdorff);
   std::printf("| RMS / diagonal (.mcs / Draco) | %.3e / %.3e |\n", r.codec.error.rms,
               r.draco.error.rms);
   std::printf("| D1 PSNR dB (.mcs / Draco) | %s / %s |\n",
@@ -377,6 +403,10 @@ nlohmann::ordered_json result_json(const Result& r) {
               {"encode_seconds", r.codec.encode_seconds},
               {"decode_seconds", r.codec.decode_seconds},
               {"error", error_json(r.codec.error)}};
+  if (r.codec.grid_hausdorff) {
+    j["mcs"]["error"]["grid_intervals"] = r.codec.grid_intervals;
+    j["mcs"]["error"]["grid_hausdorff_rel"] = *r.codec.grid_hausdorff;
+  }
   auto point = [](const DracoPoint& p) {
     return nlohmann::ordered_json{{"qp", p.qp},
                                   {"bytes", p.bytes},
@@ -449,6 +479,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 30));
   app.add_option("--samples", opt.samples, "area-weighted samples per frame for the errors")
       ->check(CLI::Range(0u, 1000000u));
+  app.add_option("--grid", opt.grid,
+                 "also the codec's Hausdorff distance on a grid of this many intervals per side "
+                 "on every triangle, both ways (0: off; 32 takes about a second a 3k-vertex frame)")
+      ->check(CLI::Range(0u, mc::match::kMaxGridIntervals));
   app.add_option("--timing-repeats", opt.timing_repeats, "decode runs; the fastest is reported")
       ->check(CLI::Range(1, 100));
   app.add_option("--json", opt.json_path, "also write the results as JSON");

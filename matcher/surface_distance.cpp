@@ -10,16 +10,18 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
-#include "base/parallel.h"
-#include "matcher/point_kd_tree.h"
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "base/parallel.h"
+#include "matcher/closest_point.h"
+#include "matcher/point_kd_tree.h"
 
 namespace mc::match {
 namespace {
@@ -264,6 +266,53 @@ StatusOr<SurfaceDistance> surface_distance(const Surface& a, const Surface& b, d
   if (!ia->ok()) return ia->status();
   if (!ib->ok()) return ib->status();
   return surface_distance(**ia, **ib, peak);
+}
+
+namespace {
+
+// The largest distance from the grid points of every triangle of `from` to `to`: in parallel
+// over the triangles, a maximum, so the same on any number of threads.
+double largest_grid_distance(const Surface& from, const ClosestPointFinder& to, uint32_t n,
+                             int threads) {
+  double largest = 0;
+  std::mutex mutex;
+  parallel_ranges(
+      from.triangle_count(), threads,
+      [&](size_t begin, size_t end) {
+        double local = 0;
+        for (size_t f = begin; f < end; ++f) {
+          const Tri& t = from.triangles[f];
+          const Vec3 &a = from.positions[t[0]], &b = from.positions[t[1]],
+                     &c = from.positions[t[2]];
+          for (uint32_t i = 0; i <= n; ++i)
+            for (uint32_t j = 0; i + j <= n; ++j) {
+              const double u = double(i) / double(n), v = double(j) / double(n);
+              const Vec3 p = (1.0 - u - v) * a + u * b + v * c;
+              local = std::max(local, to.closest(p).distance);
+            }
+        }
+        const std::lock_guard<std::mutex> lock(mutex);
+        largest = std::max(largest, local);
+      },
+      64);
+  return largest;
+}
+
+}  // namespace
+
+StatusOr<double> grid_hausdorff(const Surface& a, const Surface& b, uint32_t intervals,
+                                int threads) {
+  if (intervals == 0 || intervals > kMaxGridIntervals)
+    return invalid_argument("grid intervals must lie in 1.." + std::to_string(kMaxGridIntervals));
+  try {
+    MC_ASSIGN_OR_RETURN(ClosestPointFinder to_a, ClosestPointFinder::build(a));
+    MC_ASSIGN_OR_RETURN(ClosestPointFinder to_b, ClosestPointFinder::build(b));
+    const int n = thread_count(threads);
+    return std::max(largest_grid_distance(a, to_b, intervals, n),
+                    largest_grid_distance(b, to_a, intervals, n));
+  } catch (const std::exception& e) {
+    return internal_error(std::string("grid distance: ") + e.what());
+  }
 }
 
 }  // namespace mc::match

@@ -87,6 +87,19 @@ StatusOr<SurfaceDistance> surface_distance(const SurfaceIndex& a, const SurfaceI
 StatusOr<SurfaceDistance> surface_distance(const Surface& a, const Surface& b, double peak,
                                            const SamplingOptions& options = {});
 
+// The Hausdorff distance of `a` and `b` measured on a regular grid of `intervals` intervals per
+// side on every triangle of each (its corners, points along its edges and inside), against the
+// other surface exactly: MESH's sampling (Aspert et al. 2002, above), not random. A distance to
+// a piecewise-flat surface peaks over its creases and vertices, often between random samples
+// and a coarse grid's points; a fine grid finds such a peak to within about the grid interval
+// times the crease angle. Cost: (intervals + 1) (intervals + 2) / 2 queries per triangle, in
+// parallel; the result does not depend on the thread count. kInvalidArgument for `intervals`
+// outside 1..kMaxGridIntervals; the errors of ClosestPointFinder::build() for a surface
+// without a triangle of positive area.
+inline constexpr uint32_t kMaxGridIntervals = 256;
+StatusOr<double> grid_hausdorff(const Surface& a, const Surface& b, uint32_t intervals,
+                                int threads = 0);
+
 // A point drawn on a surface and the triangle it lies on.
 struct AreaSample {
   Vec3 point = Vec3::Zero();

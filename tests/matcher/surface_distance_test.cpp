@@ -148,5 +148,47 @@ TEST(SurfaceDistance, RejectsBadInput) {
             StatusCode::kInvalidArgument);
 }
 
+// grid_hausdorff(): the regular grid on every triangle, against the other surface exactly.
+TEST(GridHausdorff, ParallelPlanesAreTheirOffsetApart) {
+  const Surface a = grid_square(1.0, 8, 0.0), b = grid_square(1.0, 5, 0.01);
+  for (uint32_t n : {1u, 4u, 16u}) {
+    StatusOr<double> d = grid_hausdorff(a, b, n);
+    ASSERT_TRUE(d.ok()) << d.status().to_string();
+    EXPECT_NEAR(*d, 0.01, 1e-12) << n;
+  }
+}
+
+// A grid of 2n intervals holds every point of the grid of n, so it never reads less; on
+// concentric spheres it converges to the radial gap, as surface_distance() does, and does not
+// depend on the thread count.
+TEST(GridHausdorff, FinerGridsReadAtLeastAsMuch) {
+  const Surface a = test::uv_sphere(1.0, 24, 48), b = test::uv_sphere(1.1, 16, 32);
+  StatusOr<double> d4 = grid_hausdorff(a, b, 4), d8 = grid_hausdorff(a, b, 8),
+                   d8_one = grid_hausdorff(a, b, 8, 1);
+  ASSERT_TRUE(d4.ok() && d8.ok() && d8_one.ok());
+  EXPECT_GE(*d8, *d4);
+  EXPECT_EQ(*d8, *d8_one);
+  // Chords cut inside the spheres by at most r (1 - cos(pi / rings)): 0.0085 and 0.021 here.
+  EXPECT_GT(*d8, 0.1);
+  EXPECT_LT(*d8, 0.1 + 0.022);
+  StatusOr<double> swapped = grid_hausdorff(b, a, 8);
+  ASSERT_TRUE(swapped.ok());
+  EXPECT_EQ(*swapped, *d8);
+}
+
+TEST(GridHausdorff, RejectsBadInput) {
+  const Surface good = test::tetrahedron();
+  EXPECT_EQ(grid_hausdorff(good, good, 0).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(grid_hausdorff(good, good, kMaxGridIntervals + 1).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_FALSE(grid_hausdorff(Surface{}, good, 4).ok());
+  Surface out_of_range = good;
+  out_of_range.triangles[0][2] = 99;
+  EXPECT_FALSE(grid_hausdorff(good, out_of_range, 4).ok());
+  StatusOr<double> self = grid_hausdorff(good, good, 4);
+  ASSERT_TRUE(self.ok());
+  EXPECT_NEAR(*self, 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace mc::match
