@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <exception>
+#include <mutex>
 #include <thread>
 #include <tuple>
 #include <utility>
@@ -55,6 +56,24 @@ void parallel_ranges(size_t n, int threads, Fn&& fn, size_t min_parallel = 2048)
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& error : errors)
     if (error) std::rethrow_exception(error);
+}
+
+// The largest of the values fn(begin, end) returns over the ranges of parallel_ranges() (each
+// range's own maximum, non-negative): the same on any number of threads, as a maximum does not
+// depend on the order. 0 when n is 0.
+template <typename Fn>
+double parallel_max(size_t n, int threads, Fn&& fn, size_t min_parallel = 2048) {
+  double largest = 0.0;
+  std::mutex mutex;
+  parallel_ranges(
+      n, threads,
+      [&](size_t begin, size_t end) {
+        const double local = fn(begin, end);
+        const std::lock_guard<std::mutex> lock(mutex);
+        largest = std::max(largest, local);
+      },
+      min_parallel);
+  return largest;
 }
 
 }  // namespace mc

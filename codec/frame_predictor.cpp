@@ -9,7 +9,6 @@
 #include <functional>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <queue>
@@ -226,9 +225,7 @@ std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestP
 // 0.99x the bound, 1.023x it with 400,000 samples; tvmc-collision frame 26, above).
 double largest_grid_distance(const Surface& from, const match::ClosestPointFinder& to,
                              size_t first_seam, int threads, double refine_above) {
-  double largest = 0.0;
-  std::mutex largest_mutex;
-  parallel_ranges(
+  return parallel_max(
       from.triangle_count(), threads,
       [&](size_t begin, size_t end) {
         double out = 0.0;
@@ -242,11 +239,9 @@ double largest_grid_distance(const Surface& from, const match::ClosestPointFinde
                                                refine_above, out, last)
                                   .distance);
         }
-        const std::lock_guard<std::mutex> lock(largest_mutex);
-        largest = std::max(largest, out);
+        return out;
       },
       256);
-  return largest;
 }
 
 // The largest distance from `samples` (in triangle order, so that each starts its search from
@@ -254,17 +249,13 @@ double largest_grid_distance(const Surface& from, const match::ClosestPointFinde
 // of threads.
 double largest_sample_distance(std::span<const match::AreaSample> samples,
                                const match::ClosestPointFinder& to, int threads) {
-  double largest = 0.0;
-  std::mutex largest_mutex;
-  parallel_ranges(samples.size(), threads, [&](size_t begin, size_t end) {
+  return parallel_max(samples.size(), threads, [&](size_t begin, size_t end) {
     double out = 0.0;
     Hint last;
     for (size_t k = begin; k < end; ++k)
       out = std::max(out, closest_from(to, samples[k].point, out, last).distance);
-    const std::lock_guard<std::mutex> lock(largest_mutex);
-    largest = std::max(largest, out);
+    return out;
   });
-  return largest;
 }
 
 // area_samples() in triangle order (largest_sample_distance()).

@@ -14,7 +14,6 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -274,9 +273,7 @@ namespace {
 // over the triangles, a maximum, so the same on any number of threads.
 double largest_grid_distance(const Surface& from, const ClosestPointFinder& to, uint32_t n,
                              int threads) {
-  double largest = 0;
-  std::mutex mutex;
-  parallel_ranges(
+  return parallel_max(
       from.triangle_count(), threads,
       [&](size_t begin, size_t end) {
         double local = 0;
@@ -291,11 +288,9 @@ double largest_grid_distance(const Surface& from, const ClosestPointFinder& to, 
               local = std::max(local, to.closest(p).distance);
             }
         }
-        const std::lock_guard<std::mutex> lock(mutex);
-        largest = std::max(largest, local);
+        return local;
       },
       64);
-  return largest;
 }
 
 }  // namespace
