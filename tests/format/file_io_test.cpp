@@ -1,19 +1,26 @@
 #include "format/file_io.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 
 namespace mc::fmt {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A folder of this test's own: ctest runs each test in its own process, several at once, and
+// the tests count the files in their folder (gtest's random seed, 0 in every process, made them
+// share one, and one test's files failed another's count).
 fs::path temp_dir() {
-  fs::path d = fs::temp_directory_path() /
-               ("mc_file_io_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::path d =
+      fs::temp_directory_path() / ("mc_file_io_test_" + std::to_string(::getpid()) + "_" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
