@@ -8,7 +8,7 @@
 // our RMS, interpolating log(bytes) linearly in log(RMS) between the two bracketing qps (the
 // piecewise-linear variant of Bjontegaard's BD-rate, VCEG-M33, 2001), so a codec cannot buy
 // size with error.
-//   mcbench [--qp 11] [--cl 7] [--ref-qp-min 6] [--ref-qp-max 16] [--samples 10000]
+//   mcbench [--qp 11] [--cl 7] [--ref-qp-min 6] [--ref-qp-max 16] [--samples 10000] [--grid 0]
 //           [--timing-repeats 5] [--json FILE] SEQUENCE...  (SEQUENCE: [name=]dir, glob, pattern)
 // Decode times are the fastest of --timing-repeats runs (in memory, frames kept), encode
 // times one run; the codec's encode time includes its closed-loop decode. --grid N also

@@ -95,7 +95,8 @@ StatusOr<SurfaceDistance> surface_distance(const Surface& a, const Surface& b, d
 // times the crease angle. Cost: (intervals + 1) (intervals + 2) / 2 queries per triangle, in
 // parallel; the result does not depend on the thread count. kInvalidArgument for `intervals`
 // outside 1..kMaxGridIntervals; the errors of ClosestPointFinder::build() for a surface
-// without a triangle of positive area.
+// without a triangle of positive area or with out-of-range indices. Positions must be finite
+// (SurfaceIndex::build() checks that; the decoder's output is).
 inline constexpr uint32_t kMaxGridIntervals = 256;
 StatusOr<double> grid_hausdorff(const Surface& a, const Surface& b, uint32_t intervals,
                                 int threads = 0);
