@@ -249,25 +249,38 @@ struct TvmcPrediction {
   PredictorStats stats;
 };
 
-void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out,
-                                int threads = 0, bool coded_strip = true) {
+// tvmc-collision frame `index` and its reference: frame index - 1 as a keyframe decodes it.
+struct TvmcPair {
+  DecodedFrame reference;
+  Mesh frame;
+};
+
+void tvmc_pair_from_keyframe(const std::string& dir, int index, TvmcPair* out) {
   char name[32];
   std::snprintf(name, sizeof name, "mesh_%04d.obj", index - 1);
   auto previous = read_mesh(dir + name);
   std::snprintf(name, sizeof name, "mesh_%04d.obj", index);
   auto frame = read_mesh(dir + name);
   ASSERT_TRUE(previous.ok() && frame.ok());
-  const KeyframeSettings settings;
-  auto key = encode_keyframe(*previous, settings);
+  auto key = encode_keyframe(*previous, KeyframeSettings());
   ASSERT_TRUE(key.ok());
   auto key_mesh = decode_keyframe(*key);
   ASSERT_TRUE(key_mesh.ok());
-  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  out->reference = keyframe_state(std::move(*key_mesh));
+  out->frame = std::move(*frame);
+}
+
+void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out,
+                                int threads = 0, bool coded_strip = true) {
+  TvmcPair pair;
+  ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, index, &pair));
+  const KeyframeSettings settings;
+  const DecodedFrame& reference = pair.reference;
   PredictorOptions options;
   options.match.threads = threads;
   options.coded_strip = coded_strip;
   MatcherPredictor predictor(options);
-  auto plan = predictor.predict(reference, *frame, settings, 0);
+  auto plan = predictor.predict(reference, pair.frame, settings, 0);
   ASSERT_TRUE(plan.ok()) << plan.status().to_string();
   ASSERT_TRUE(plan->has_value()) << "frame " << index << ": " << predictor.last_stats().failure;
   auto bytes = serialize_predicted_frame(**plan, reference.mesh);
@@ -275,8 +288,8 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   auto decoded =
       decode_predicted_frame(*bytes, reference, settings.quantization_bits, uint64_t(1) << 28);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
-  out->reference = reference;
-  out->frame = std::move(*frame);
+  out->reference = std::move(pair.reference);
+  out->frame = std::move(pair.frame);
   out->payload = std::move(*bytes);
   out->decoded = std::move(*decoded);
   out->stats = predictor.last_stats();
@@ -464,15 +477,11 @@ TEST(Predictor, PayloadDoesNotDependOnTheThreadCount) {
 TEST(Predictor, ResidualSlackMovesResidualsOntoTheirPredictionWithinTheBound) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
-  auto previous = read_mesh(dir + "mesh_0044.obj");
-  auto next = read_mesh(dir + "mesh_0045.obj");
-  ASSERT_TRUE(previous.ok() && next.ok());
+  TvmcPair pair;
+  ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, 45, &pair));
   const KeyframeSettings settings;
-  auto key = encode_keyframe(*previous, settings);
-  ASSERT_TRUE(key.ok());
-  auto key_mesh = decode_keyframe(*key);
-  ASSERT_TRUE(key_mesh.ok());
-  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  const DecodedFrame& reference = pair.reference;
+  const Mesh* next = &pair.frame;
   auto at_prediction = [&](double slack) -> size_t {  // residuals equal to their prediction
     PredictorOptions po;
     po.residual_slack = slack;
@@ -536,16 +545,13 @@ TEST(Predictor, GivesUpOnceTheRemainderIsAsLargeAsTheKeyframe) {
 TEST(Predictor, ReportsWhyEachSourceFailed) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
-  auto previous = read_mesh(dir + "mesh_0019.obj");
-  auto frame = read_mesh(dir + "mesh_0020.obj");
-  ASSERT_TRUE(previous.ok() && frame.ok());
+  TvmcPair pair;
+  ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, 20, &pair));
   const KeyframeSettings settings;
-  auto key = encode_keyframe(*previous, settings);
+  const DecodedFrame& reference = pair.reference;
+  const Mesh* frame = &pair.frame;
   auto own_key = encode_keyframe(*frame, settings);
-  ASSERT_TRUE(key.ok() && own_key.ok());
-  auto key_mesh = decode_keyframe(*key);
-  ASSERT_TRUE(key_mesh.ok());
-  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  ASSERT_TRUE(own_key.ok());
   MatcherPredictor predictor;
   const uint64_t limit = uint64_t(std::ceil(0.6 * double(own_key->size())));
   auto plan = predictor.predict(reference, *frame, settings, limit);
