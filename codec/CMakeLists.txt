@@ -14,6 +14,7 @@ add_library(mc_codec
   # keyframe-codec: begin
   keyframe_codec.cpp
   predicted_frame.cpp
+  label_coder.cpp
   residual_coder.cpp
   seam_fill.cpp
   seam_strip.cpp

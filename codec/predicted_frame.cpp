@@ -8,6 +8,7 @@
 #include <string>
 
 #include "codec/keyframe_codec.h"
+#include "codec/label_coder.h"
 #include "codec/residual_coder.h"
 #include "codec/seam_fill.h"
 #include "codec/seam_strip.h"
@@ -24,12 +25,20 @@ constexpr int kZstdLevel = 19;
 // (codec/residual_coder.h) instead of zstd-compressed ZigZag varints. Bit 1 (since 1.3): the
 // remainder is a plain Draco mesh welded by position, after a Weld radius field. Bit 2 (since
 // 1.4): the seam fill is derived by the decoder (codec/seam_fill.h), not coded in the
-// remainder. Bit 3 (since 1.5): a Strip field before the remainder (codec/seam_strip.h). Bits
-// 4-7 are reserved.
+// remainder. Bit 3 (since 1.5): a Strip field before the remainder (codec/seam_strip.h). Bit 4
+// (since 1.6): the labels are range-coded by their neighbours (codec/label_coder.h) instead of
+// zstd-compressed runs. Bits 5-7 are reserved.
 constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
 constexpr uint8_t kFlagPositionWelds = 0x02;
 constexpr uint8_t kFlagDerivedFill = 0x04;
 constexpr uint8_t kFlagCodedStrip = 0x08;
+constexpr uint8_t kFlagContextLabels = 0x10;
+// Labels are coded by their neighbours (codec/label_coder.h) only where that saves at least a
+// byte per this many reference triangles: decoding them costs about 14 ns a triangle here
+// (tvmc-collision, 5.9k triangles a frame: 83 us, against about 450 us for the rest of a
+// predicted frame), worth it for a frame of many patches (tvmc-collision: 270-430 bytes saved
+// a frame, 1 byte per 15-30 triangles), not for one or two (3-100 bytes).
+constexpr size_t kTrianglesPerSavedLabelByte = 32;
 
 // The flag bits a decoder of format 1.`minor` knows.
 uint8_t known_flags(uint16_t minor) {
@@ -38,6 +47,7 @@ uint8_t known_flags(uint16_t minor) {
   if (minor >= kMinorPositionWelds) known |= kFlagPositionWelds;
   if (minor >= kMinorDerivedFill) known |= kFlagDerivedFill;
   if (minor >= kMinorCodedStrip) known |= kFlagCodedStrip;
+  if (minor >= kMinorContextLabels) known |= kFlagContextLabels;
   return known;
 }
 
@@ -412,11 +422,22 @@ Status check_payload_flags(uint8_t flags, uint16_t stream_minor, uint16_t decode
   // A known bit in a stream older than the bit (its writers never set it).
   const uint8_t allowed = known_flags(stream_minor);
   if ((flags & ~allowed) != 0) {
-    const bool range = (flags & ~allowed & kFlagRangeCodedResiduals) != 0;
-    return corrupt_stream(
-        std::string("predicted frame: ") + (range ? "range-coded residuals" : "position welds") +
-        " in a format 1." + std::to_string(stream_minor) + " stream (they need format 1." +
-        std::to_string(range ? kMinorRangeCodedResiduals : kMinorPositionWelds) + ")");
+    struct Bit {
+      uint8_t flag;
+      const char* what;
+      uint16_t minor;
+    };
+    static constexpr Bit kBits[] = {
+        {kFlagRangeCodedResiduals, "range-coded residuals", kMinorRangeCodedResiduals},
+        {kFlagPositionWelds, "position welds", kMinorPositionWelds},
+        {kFlagDerivedFill, "a derived fill", kMinorDerivedFill},
+        {kFlagCodedStrip, "a coded strip", kMinorCodedStrip},
+        {kFlagContextLabels, "context-coded labels", kMinorContextLabels}};
+    for (const Bit& b : kBits)
+      if ((flags & ~allowed & b.flag) != 0)
+        return corrupt_stream(std::string("predicted frame: ") + b.what + " in a format 1." +
+                              std::to_string(stream_minor) + " stream (format 1." +
+                              std::to_string(b.minor) + " or later needed)");
   }
   return Status();
 }
@@ -830,6 +851,7 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
 
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
   const uint8_t flags = payload.empty() ? 0 : payload[0];
+  if ((flags & kFlagContextLabels) != 0) return kMinorContextLabels;
   if ((flags & kFlagCodedStrip) != 0) return kMinorCodedStrip;
   if ((flags & kFlagDerivedFill) != 0) return kMinorDerivedFill;
   if ((flags & kFlagPositionWelds) != 0) return kMinorPositionWelds;
@@ -838,7 +860,8 @@ uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
 
 StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& frame,
                                                          const Mesh& reference,
-                                                         ResidualCoding coding) {
+                                                         ResidualCoding coding,
+                                                         LabelCoding label_coding) {
   if (frame.labels.size() != reference.triangle_count())
     return invalid_argument("predicted frame: one label per reference triangle needed");
   for (uint32_t l : frame.labels)
@@ -868,17 +891,36 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
 
   fmt::ByteWriter w;
   const bool range = coding == ResidualCoding::kRange;
+  // The labels: zstd runs (format 1.1) or, in a range-coded payload where that saves enough,
+  // coded by their neighbours (format 1.6).
+  fmt::ByteWriter label_field;
+  MC_RETURN_IF_ERROR(put_section(label_field, encode_labels(frame.labels)));
+  bool context_labels = false;
+  if (range && label_coding == LabelCoding::kSmallest) {
+    const std::vector<uint8_t> coded =
+        encode_context_labels(reference.triangles, frame.labels, uint32_t(frame.patches.size()));
+    fmt::ByteWriter field;
+    field.put_varint(coded.size());
+    field.put_bytes(coded);
+    const size_t saved =
+        label_field.bytes().size() - std::min(label_field.bytes().size(), field.bytes().size());
+    if (saved * kTrianglesPerSavedLabelByte >= reference.triangle_count() && saved > 0) {
+      label_field = std::move(field);
+      context_labels = true;
+    }
+  }
   w.put_u8(uint8_t((range ? kFlagRangeCodedResiduals : 0) |
                    (frame.weld_radius != 0 ? kFlagPositionWelds : 0) |
                    (frame.derived_fill ? kFlagDerivedFill : 0) |
-                   (frame.strip_triangles != 0 ? kFlagCodedStrip : 0)));
+                   (frame.strip_triangles != 0 ? kFlagCodedStrip : 0) |
+                   (context_labels ? kFlagContextLabels : 0)));
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
     for (int32_t v : p.rotation) w.put_svarint(v);
     for (int32_t v : p.translation) w.put_svarint(v);
   }
-  MC_RETURN_IF_ERROR(put_section(w, encode_labels(frame.labels)));
+  w.put_bytes(label_field.bytes());
   std::vector<int64_t> deltas(frame.residuals.size());
   for (uint32_t i = 0; i < layout.vertices.size(); ++i)
     for (int c = 0; c < count[i]; ++c)
@@ -968,9 +1010,18 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
     if (rx * rx + ry * ry + rz * rz > (int64_t(1) << (2 * kRotationBits)))
       return corrupt_stream("predicted frame: rotation is not a unit quaternion");
   }
-  // Labels: at most 2 varints of 10 bytes per triangle.
-  MC_ASSIGN_OR_RETURN(auto label_bytes, read_section(r, 20 * uint64_t(triangles) + 20, "labels"));
-  MC_RETURN_IF_ERROR(decode_labels(label_bytes, triangles, uint32_t(patches), frame.labels));
+  if ((flags & kFlagContextLabels) != 0) {
+    MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
+    if (size > r.remaining())
+      return corrupt_stream("predicted frame: labels section runs past the payload");
+    MC_ASSIGN_OR_RETURN(auto coded, r.read_bytes(size));
+    MC_ASSIGN_OR_RETURN(frame.labels,
+                        decode_context_labels(reference.triangles, uint32_t(patches), coded));
+  } else {
+    // Labels: at most 2 varints of 10 bytes per triangle.
+    MC_ASSIGN_OR_RETURN(auto label_bytes, read_section(r, 20 * uint64_t(triangles) + 20, "labels"));
+    MC_RETURN_IF_ERROR(decode_labels(label_bytes, triangles, uint32_t(patches), frame.labels));
+  }
   region = reused_region(reference, frame.labels);
   const ReuseLayout& layout = region.layout;
   std::vector<uint32_t> first;

@@ -144,10 +144,13 @@ inline constexpr uint16_t kMinorPositionWelds = 3;
 inline constexpr uint16_t kMinorDerivedFill = 4;
 // The first format minor version with a coded strip (codec/seam_strip.h).
 inline constexpr uint16_t kMinorCodedStrip = 5;
+// The first format minor version with labels coded by their neighbours (codec/label_coder.h).
+inline constexpr uint16_t kMinorContextLabels = 6;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 5 when it has a coded strip, else 4 when its seam fill is derived, else 3 when its
-// remainder is welded by position, else 2 when its residuals are range-coded, else 1. The encoder
+// frame): 6 when its labels are coded by their neighbours, else 5 when it has a coded strip,
+// else 4 when its seam fill is derived, else 3 when its remainder is welded by position, else 2
+// when its residuals are range-coded, else 1. The encoder
 // passes it to the container writer, which stamps the stream with the newest minor its frames need.
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
 
@@ -216,11 +219,18 @@ StatusOr<OutputRemainder> output_remainder(const PredictedFrame& coded, const Me
 // untrusted: every count is checked against the reference and `max_elements` before it
 // allocates; failures are kCorruptStream or kLimitExceeded, and kUnsupportedVersion for a flag
 // of a newer minor version. `format_minor` is the stream's minor version (the container's
-// format_minor()): range-coded residuals in a stream older than 1.2, and position welds in
-// one older than 1.3, are corrupt.
+// format_minor()): a flag bit in a stream older than the minor that gave it meaning (range-coded
+// residuals before 1.2, position welds before 1.3, ...) is corrupt. The labels are written as
+// runs, or (with range-coded residuals) coded by their neighbours where that saves enough.
+enum class LabelCoding : uint8_t {
+  kRuns,      // zstd-compressed (label, run) pairs: format 1.1
+  kSmallest,  // with kRange residuals, the neighbour coding (format 1.6, Flags bit 4) where it
+              // saves a byte per 32 reference triangles or more (its decoding time), else the
+              // runs
+};
 StatusOr<std::vector<uint8_t>> serialize_predicted_frame(
     const PredictedFrame& frame, const Mesh& reference,
-    ResidualCoding coding = ResidualCoding::kRange);
+    ResidualCoding coding = ResidualCoding::kRange, LabelCoding labels = LabelCoding::kSmallest);
 StatusOr<PredictedFrame> parse_predicted_frame(std::span<const uint8_t> payload,
                                                const Mesh& reference, uint64_t max_elements,
                                                uint16_t format_minor = fmt::kFormatMinor);

@@ -1,8 +1,9 @@
-// Predicted-frame payload (formats 1.1 to 1.3): syntax round trip with both residual codings
+// Predicted-frame payload (formats 1.1 to 1.6): syntax round trip with both residual codings
 // (zstd varints, range-coded), the decoding process (reused vertices moved and offset,
 // remainder welded, persistent ids), remainders welded by position (format 1.3: the weld rule,
-// the encoder's fallback to the weld attribute, the work cap), the Flags byte against the
-// stream's minor version, frozen 1.2 payload bytes, and untrusted input.
+// the encoder's fallback to the weld attribute, the work cap), labels coded by their neighbours
+// (format 1.6), the Flags byte against the stream's minor version, frozen 1.2 payload bytes,
+// and untrusted input.
 #include "codec/predicted_frame.h"
 
 #include <gtest/gtest.h>
@@ -187,9 +188,62 @@ TEST(PredictedFrame, ZeroDeltasCostAlmostNothing) {
   EXPECT_TRUE(round_trip(none, f.reference.mesh, ResidualCoding::kRange).empty());
 }
 
+// Labels of patches over a sphere whose triangles are in a scrambled order (short runs) are coded
+// by their neighbours (format 1.6, Flags bit 4), which saves more than a byte per 32 triangles, and
+// decode to the same frame as the runs of a 1.1 payload; a 1.5 stream cannot hold them.
+TEST(PredictedFrame, LabelsCodedByNeighboursWhereSmaller) {
+  Fixture f = make_fixture();
+  {  // The sphere's triangles in a scrambled order: every run is short.
+    Mesh shuffled = f.reference.mesh;
+    std::mt19937 rng(11);
+    std::shuffle(shuffled.triangles.begin(), shuffled.triangles.end(), rng);
+    f.reference = keyframe_state(std::move(shuffled));
+  }
+  const Mesh& ref = f.reference.mesh;
+  const size_t n = ref.triangle_count();
+  for (size_t t = 0; t < n; ++t) {
+    // Four patches in sectors of the sphere and a band not reused: many runs per ring.
+    const Triangle& tri = ref.triangles[t];
+    const Vec3f& p = ref.positions[tri[0]];
+    const double angle = std::atan2(double(p[1]), double(p[0]));
+    f.frame.labels[t] = p[2] > 0.5f ? 0 : 1 + uint32_t(std::lround((angle + M_PI) / M_PI * 2)) % 4;
+  }
+  f.frame.patches.assign(4, f.frame.patches[0]);
+  f.frame.residuals.clear();
+  const ReuseLayout layout = reuse_layout(ref, f.frame.labels);
+  for (size_t i = 0; i < layout.vertices.size(); ++i) f.frame.residuals.push_back(int32_t(i % 5));
+  std::vector<uint32_t> weld;
+  const Mesh rem = fixture_remainder(ref, f.frame.labels, nullptr, weld);
+  f.frame.remainder = *encode_labelled_mesh(rem, weld, {kQp, 7});
+  auto runs = serialize_predicted_frame(f.frame, ref, ResidualCoding::kZstdVarints);
+  auto coded = serialize_predicted_frame(f.frame, ref);
+  ASSERT_TRUE(runs.ok()) << runs.status().to_string();
+  ASSERT_TRUE(coded.ok()) << coded.status().to_string();
+  EXPECT_EQ((*coded)[0] & 0x10, 0x10);
+  EXPECT_EQ(predicted_payload_minor(*coded), kMinorContextLabels);
+  auto parsed = parse_predicted_frame(*coded, ref, 1u << 20, kMinorContextLabels);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
+  EXPECT_EQ(parsed->labels, f.frame.labels);
+  EXPECT_EQ(parsed->residuals, f.frame.residuals);
+  EXPECT_EQ(parsed->remainder, f.frame.remainder);
+  auto a = decode_predicted_frame(*coded, f.reference, kQp, 1u << 20, kMinorContextLabels);
+  auto b = decode_predicted_frame(*runs, f.reference, kQp, 1u << 20, 1);
+  ASSERT_TRUE(a.ok()) << a.status().to_string();
+  ASSERT_TRUE(b.ok()) << b.status().to_string();
+  EXPECT_EQ(a->mesh.positions, b->mesh.positions);
+  EXPECT_EQ(a->mesh.triangles, b->mesh.triangles);
+  auto old = parse_predicted_frame(*coded, ref, 1u << 20, kMinorCodedStrip);
+  EXPECT_EQ(old.status().code(), StatusCode::kCorruptStream) << old.status().to_string();
+  // The plain fixture's labels are three runs, smaller than their neighbour coding: format 1.2.
+  const Fixture plain = make_fixture();
+  EXPECT_EQ(predicted_payload_minor(*serialize_predicted_frame(plain.frame, plain.reference.mesh)),
+            kMinorRangeCodedResiduals);
+}
+
 // Flags: bit 0 (range-coded residuals) is valid from format 1.2 on, bit 1 (position welds)
-// from 1.3 on, bit 2 (derived fill) from 1.4 on, bit 3 (coded strip) from 1.5 on; bits 4-7 are
-// reserved (corrupt) unless the stream is newer than this decoder (unsupported version).
+// from 1.3 on, bit 2 (derived fill) from 1.4 on, bit 3 (coded strip) from 1.5 on, bit 4
+// (labels coded by their neighbours) from 1.6 on; bits 5-7 are reserved (corrupt) unless the
+// stream is newer than this decoder (unsupported version).
 TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
   const Fixture f = make_fixture();
   const Mesh& ref = f.reference.mesh;
@@ -217,10 +271,9 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
-      if (bit >= 1 && bit <= 3)
-        continue;  // known to this decoder (bits 1 and 3 bring a
-                   // field that then misreads: corrupt; bit 2 is a
-                   // derived fill)
+      if (bit >= 1 && bit <= 4)
+        continue;  // known to this decoder (bits 1, 3 and 4 bring or change a field that then
+                   // misreads: corrupt; bit 2 is a derived fill)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
           << newer.status().to_string();
@@ -294,7 +347,9 @@ PredictedFrame golden_frame(const Mesh& ref) {
 TEST(PredictedFrame, GoldenV1_2PayloadDecodesAndIsReproduced) {
   const DecodedFrame reference = keyframe_state(test::uv_sphere(1.0f, 6, 8));
   const PredictedFrame frame = golden_frame(reference.mesh);
-  auto bytes = serialize_predicted_frame(frame, reference.mesh);
+  // The 1.2 form of the labels.
+  auto bytes =
+      serialize_predicted_frame(frame, reference.mesh, ResidualCoding::kRange, LabelCoding::kRuns);
   ASSERT_TRUE(bytes.ok());
   if (std::getenv("MC_PRINT_GOLDEN_PAYLOAD")) {  // to write golden_payload_v1_2.inc, once
     for (size_t i = 0; i < bytes->size(); ++i)
@@ -499,7 +554,8 @@ TEST(DerivedFill, DecoderClosesTheGapsItself) {
   frame.patches.push_back(
       *quantize_motion(identity, {0, 0, 0}, residual_step(ref, kQp), ResidualMode::kNone));
   frame.derived_fill = true;
-  auto bytes = serialize_predicted_frame(frame, ref);
+  // The labels as runs (by default coded by their neighbours, format 1.6).
+  auto bytes = serialize_predicted_frame(frame, ref, ResidualCoding::kRange, LabelCoding::kRuns);
   ASSERT_TRUE(bytes.ok()) << bytes.status().to_string();
   EXPECT_EQ((*bytes)[0], 0x05);  // range-coded residuals (none here) and the derived fill
   EXPECT_EQ(predicted_payload_minor(*bytes), 4);

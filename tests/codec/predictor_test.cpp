@@ -393,7 +393,7 @@ TEST(Predictor, RemaindersAreWeldedByPosition) {
 // them by the fill rule (codec/seam_fill.h). tvmc-collision frame 45 from a keyframe of frame
 // 44 has a seam with a fill: its payload sets Flags bit 2, and decodes closed and within the
 // bound; the same plan with the bit cleared decodes with holes where the fill goes, so the
-// fill is in no coded triangle. (Without the coded strip, so that the payload is a 1.4 one.)
+// fill is in no coded triangle. (Without the coded strip, so that the payload has no strip.)
 TEST(Predictor, SeamFillIsLeftToTheDecoder) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
@@ -402,8 +402,8 @@ TEST(Predictor, SeamFillIsLeftToTheDecoder) {
   EXPECT_EQ(p.stats.strip_triangles, 0u);
   EXPECT_TRUE(p.stats.derived_fill);
   ASSERT_FALSE(p.payload.empty());
-  EXPECT_EQ(p.payload[0] & 0x04, 0x04);
-  EXPECT_EQ(predicted_payload_minor(p.payload), kMinorDerivedFill);
+  EXPECT_EQ(p.payload[0] & 0x0c, 0x04);  // a derived fill, no strip
+  EXPECT_GE(predicted_payload_minor(p.payload), kMinorDerivedFill);
   expect_closed_within_bound(p, 45);
   auto frame = parse_predicted_frame(p.payload, p.reference.mesh, uint64_t(1) << 28);
   ASSERT_TRUE(frame.ok()) << frame.status().to_string();
@@ -431,8 +431,9 @@ TEST(Predictor, SeamStripIsCodedAgainstDecodedVertices) {
   EXPECT_GT(with.stats.strip_triangles, 0u);
   ASSERT_FALSE(with.payload.empty());
   EXPECT_EQ(with.payload[0] & 0x08, 0x08);
-  EXPECT_EQ(predicted_payload_minor(with.payload), kMinorCodedStrip);
-  EXPECT_EQ(predicted_payload_minor(without.payload), kMinorDerivedFill);
+  EXPECT_GE(predicted_payload_minor(with.payload), kMinorCodedStrip);
+  ASSERT_FALSE(without.payload.empty());
+  EXPECT_EQ(without.payload[0] & 0x0c, 0x04);  // a derived fill, no strip
   EXPECT_LT(with.payload.size(), without.payload.size());
   expect_closed_within_bound(with, 45);
   auto frame = parse_predicted_frame(with.payload, with.reference.mesh, uint64_t(1) << 28);
