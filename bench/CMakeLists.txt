@@ -31,6 +31,15 @@ if(MC_BUILD_MATCHER)
 endif()
 # mcbench: end
 
+# retessellation: begin (bench_retessellation: a corpus frame against another sampling of its
+# own surface, and the predictor on the pair with the perfect motion)
+if(MC_BUILD_MATCHER AND TARGET mc_corpus)
+  add_executable(bench_retessellation bench_retessellation.cpp)
+  target_link_libraries(bench_retessellation PRIVATE mc_predict mc_corpus mc_codec mc_matcher
+    mc_warnings)
+endif()
+# retessellation: end
+
 # patch-pair: begin (bench_patch_pair: one seed pair to a validated patch pair, thesis ch. 4)
 if(MC_BUILD_MATCHER)
   add_executable(bench_patch_pair bench_patch_pair.cpp)

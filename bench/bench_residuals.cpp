@@ -3,8 +3,10 @@
 // the same PredictedFrame again with format 1.1's zstd varints and with format 1.2's range
 // coding (codec/residual_coder.h), and prints the order-0 entropy of the deltas (H0, bytes),
 // the residual section (with its size varint) and the payload in bytes, and the CPU time to
-// parse and to decode each payload (best of --runs). Because both codings serialize one PredictedFrame, the comparison does not
-// depend on the encoder that planned it.
+// parse and to decode each payload (best of --runs). Because both codings serialize one
+// PredictedFrame, the comparison does not depend on the encoder that planned it. The last three
+// columns are the labels: the bytes of their field as format 1.1's zstd runs and as format 1.6's
+// neighbour coding (codec/label_coder.h), and the time to decode the latter (best of --runs).
 //
 // Usage: bench_residuals [--runs N] STREAM.mcs...
 #include <algorithm>
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "codec/decoder.h"
+#include "codec/label_coder.h"
 #include "codec/predicted_frame.h"
 #include "format/bytes.h"
 #include "format/compression.h"
@@ -65,7 +68,22 @@ double delta_entropy_bytes(std::span<const uint8_t> zstd_payload, size_t count) 
   return bits / 8;
 }
 
+// The bytes of a payload before its Labels field: Flags, the patch count and the patches.
+size_t bytes_before_labels(const PredictedFrame& f) {
+  fmt::ByteWriter w;
+  w.put_u8(0);
+  w.put_varint(f.patches.size());
+  for (const PatchMotion& p : f.patches) {
+    w.put_u8(uint8_t(p.mode));
+    for (int32_t v : p.rotation) w.put_svarint(v);
+    for (int32_t v : p.translation) w.put_svarint(v);
+  }
+  return w.size();
+}
+
 struct Totals {
+  size_t label_runs = 0, label_neighbours = 0;
+  double label_decode = 0;
   size_t frames = 0, residuals = 0;
   size_t zstd_section = 0, range_section = 0, zstd_payload = 0, range_payload = 0;
   double entropy = 0;
@@ -94,9 +112,9 @@ int main(int argc, char** argv) {
       return 3;
     }
     const int qp = decoder->header().quantization_bits;
-    std::printf("%s\n%5s %6s %7s %9s %9s %8s %9s %9s %8s %8s %8s %8s\n", file.c_str(),
-                "frame", "resid", "H0", "zstd sec", "range sec", "saving", "zstd pay",
-                "range pay", "parse z", "parse r", "decode z", "decode r");
+    std::printf("%s\n%5s %6s %7s %9s %9s %8s %9s %9s %8s %8s %8s %8s %8s %8s %8s\n", file.c_str(),
+                "frame", "resid", "H0", "zstd sec", "range sec", "saving", "zstd pay", "range pay",
+                "parse z", "parse r", "decode z", "decode r", "lab runs", "lab nbr", "lab dec");
     Totals t;
     for (uint32_t i = 1; i < decoder->frame_count(); ++i) {
       if (decoder->frames()[i].type != fmt::FrameType::kPredicted) continue;
@@ -127,9 +145,25 @@ int main(int argc, char** argv) {
       (void)residual_section(zstd, &sz);
       (void)residual_section(range, &sr);
       const double h0 = delta_entropy_bytes(zstd, frame->residuals.size());
-      std::printf("%5u %6zu %7.0f %9zu %9zu %7.1f%% %9zu %9zu %7.3fms %7.3fms %7.3fms %7.3fms\n",
-                  i, frame->residuals.size(), h0, sz, sr, 100.0 * (1.0 - double(sr) / double(sz)),
-                  zstd.size(), range.size(), pz * 1e3, pr * 1e3, dz * 1e3, dr * 1e3);
+      // The labels: the runs' field from the zstd payload (which always writes runs), the
+      // neighbour coding's field as its size varint and bytes.
+      const size_t lr = locate_residual_section(zstd)->start - bytes_before_labels(*frame);
+      const uint32_t patches = uint32_t(frame->patches.size());
+      const std::vector<uint8_t> coded =
+          encode_context_labels(ref->mesh.triangles, frame->labels, patches);
+      fmt::ByteWriter size_varint;
+      size_varint.put_varint(coded.size());
+      const size_t ln = size_varint.size() + coded.size();
+      const double ld =
+          best_of(runs, [&] { (void)decode_context_labels(ref->mesh.triangles, patches, coded); });
+      std::printf(
+          "%5u %6zu %7.0f %9zu %9zu %7.1f%% %9zu %9zu %7.3fms %7.3fms %7.3fms %7.3fms "
+          "%8zu %8zu %6.3fms\n",
+          i, frame->residuals.size(), h0, sz, sr, 100.0 * (1.0 - double(sr) / double(sz)),
+          zstd.size(), range.size(), pz * 1e3, pr * 1e3, dz * 1e3, dr * 1e3, lr, ln, ld * 1e3);
+      t.label_runs += lr;
+      t.label_neighbours += ln;
+      t.label_decode += ld;
       ++t.frames;
       t.residuals += frame->residuals.size();
       t.entropy += h0;
@@ -144,13 +178,19 @@ int main(int argc, char** argv) {
     }
     if (t.frames == 0) continue;
     const double n = double(t.frames);
-    std::printf("%5s %6.0f %7.1f %9.1f %9.1f %7.1f%% %9.1f %9.1f %7.3fms %7.3fms %7.3fms "
-                "%7.3fms\n",
-                "mean", double(t.residuals) / n, t.entropy / n, double(t.zstd_section) / n,
-                double(t.range_section) / n,
-                100.0 * (1.0 - double(t.range_section) / double(t.zstd_section)),
-                double(t.zstd_payload) / n, double(t.range_payload) / n, t.parse_zstd / n * 1e3,
-                t.parse_range / n * 1e3, t.decode_zstd / n * 1e3, t.decode_range / n * 1e3);
+    std::printf(
+        "%5s %6.0f %7.1f %9.1f %9.1f %7.1f%% %9.1f %9.1f %7.3fms %7.3fms %7.3fms "
+        "%7.3fms %8.1f %8.1f %6.3fms\n",
+        "mean", double(t.residuals) / n, t.entropy / n, double(t.zstd_section) / n,
+        double(t.range_section) / n,
+        100.0 * (1.0 - double(t.range_section) / double(t.zstd_section)),
+        double(t.zstd_payload) / n, double(t.range_payload) / n, t.parse_zstd / n * 1e3,
+        t.parse_range / n * 1e3, t.decode_zstd / n * 1e3, t.decode_range / n * 1e3,
+        double(t.label_runs) / n, double(t.label_neighbours) / n, t.label_decode / n * 1e3);
+    std::printf(
+        "labels over %zu predicted frames: %zu bytes as runs, %zu coded by their "
+        "neighbours\n",
+        t.frames, t.label_runs, t.label_neighbours);
   }
   return 0;
 }

@@ -13,10 +13,10 @@
 // coded as its rank among the 16 labels used most recently (truncated unary, adaptive), or in
 // bypass bits when it is none of those.
 //
-// The decoder keeps one triangle index per vertex and spends O(1) work a triangle. (The
-// triangles across the three edges predict about 10% better, 8.8 against 9.7 KB on
-// tvmc-collision, but finding them took 140 microseconds a frame, as long as the rest of a
-// predicted frame's decoding.)
+// The decoder keeps one label per vertex and spends O(1) work a triangle. (The triangles
+// across the three edges predict about 10% better, spec/MATCHING.md "Labels by their
+// neighbours", but finding them took 140 microseconds a tvmc-collision frame, as long as the
+// rest of a predicted frame's decoding.)
 #pragma once
 
 #include <cstdint>
