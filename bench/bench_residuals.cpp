@@ -129,18 +129,21 @@ int main(int argc, char** argv) {
       const auto zstd =
           *serialize_predicted_frame(*frame, ref->mesh, ResidualCoding::kZstdVarints);
       const auto range = *serialize_predicted_frame(*frame, ref->mesh, ResidualCoding::kRange);
-      const double pz = best_of(runs, [&] {
-        (void)parse_predicted_frame(zstd, ref->mesh, uint64_t(1) << 28, 1);
-      });
-      const double pr = best_of(runs, [&] {
-        (void)parse_predicted_frame(range, ref->mesh, uint64_t(1) << 28, 2);
-      });
-      const double dz = best_of(runs, [&] {
-        (void)decode_predicted_frame(zstd, *ref, qp, uint64_t(1) << 28, 1);
-      });
-      const double dr = best_of(runs, [&] {
-        (void)decode_predicted_frame(range, *ref, qp, uint64_t(1) << 28, 2);
-      });
+      // Both must decode (in a stream of this decoder's minor: the payloads keep the frame's
+      // other flags), or the timings below measure an early error.
+      for (const std::vector<uint8_t>* p : {&zstd, &range})
+        if (auto d = decode_predicted_frame(*p, *ref, qp, uint64_t(1) << 28); !d.ok()) {
+          std::fprintf(stderr, "frame %u: %s\n", i, d.status().to_string().c_str());
+          return 3;
+        }
+      const double pz =
+          best_of(runs, [&] { (void)parse_predicted_frame(zstd, ref->mesh, uint64_t(1) << 28); });
+      const double pr =
+          best_of(runs, [&] { (void)parse_predicted_frame(range, ref->mesh, uint64_t(1) << 28); });
+      const double dz =
+          best_of(runs, [&] { (void)decode_predicted_frame(zstd, *ref, qp, uint64_t(1) << 28); });
+      const double dr =
+          best_of(runs, [&] { (void)decode_predicted_frame(range, *ref, qp, uint64_t(1) << 28); });
       size_t sz = 0, sr = 0;
       (void)residual_section(zstd, &sz);
       (void)residual_section(range, &sr);

@@ -34,10 +34,11 @@ constexpr uint8_t kFlagDerivedFill = 0x04;
 constexpr uint8_t kFlagCodedStrip = 0x08;
 constexpr uint8_t kFlagContextLabels = 0x10;
 // Labels are coded by their neighbours (codec/label_coder.h) only where that saves at least a
-// byte per this many reference triangles: decoding them costs about 14 ns a triangle here
-// (tvmc-collision, 5.9k triangles a frame: 83 us, against about 450 us for the rest of a
-// predicted frame), worth it for a frame of many patches (tvmc-collision: 270-430 bytes saved
-// a frame, 1 byte per 15-30 triangles), not for one or two (3-100 bytes).
+// byte per this many reference triangles: decoding them costs 11-18 ns a triangle here
+// (tvmc-collision, 5.9k triangles a frame: 64-106 us, `bench_residuals` column "lab dec",
+// against about 500 us for a whole predicted frame), worth it for a frame of many patches
+// (tvmc-collision: 270-430 bytes saved a frame, 1 byte per 15-30 triangles), not for one or two
+// (3-100 bytes).
 constexpr size_t kTrianglesPerSavedLabelByte = 32;
 
 // The flag bits a decoder of format 1.`minor` knows.
