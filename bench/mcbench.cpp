@@ -494,7 +494,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-error", opt.max_error,
                  "largest Hausdorff distance of a predicted frame, relative to the diagonal");
   app.add_flag("!--no-strip", opt.strip,
-               "keep the seam strip in the Draco remainder (format 1.4 payloads)");
+               "keep the seam strip in the Draco remainder (no format 1.5 strip)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

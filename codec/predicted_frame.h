@@ -1,4 +1,4 @@
-// Predicted frames (formats 1.1 to 1.5, spec/FORMAT.md "Predicted frame payload"): a frame
+// Predicted frames (formats 1.1 to 1.6, spec/FORMAT.md "Predicted frame payload"): a frame
 // rebuilt from the decoded frame before it. Reference triangles are reused in patches (each
 // patch a set of reference triangles the matcher mapped bijectively onto the new frame, thesis
 // ch. 4-5); each patch moves rigidly and each of its vertices then moves by a quantized
@@ -10,7 +10,9 @@
 // rule"); since format 1.4 the seam's fill triangles may be left to the decoder, which cuts
 // them by the fill rule (codec/seam_fill.h), and since format 1.5 the remainder triangles that
 // touch the reused region may be coded as a strip of references to decoded vertices
-// (codec/seam_strip.h). This file is the shared part: the payload's
+// (codec/seam_strip.h); since format 1.6 the labels (which patch reuses each reference
+// triangle) may be coded against their neighbours (codec/label_coder.h) instead of as runs.
+// This file is the shared part: the payload's
 // syntax and its decoding process. The residuals are coded as deltas from a prediction, range-coded with
 // contexts since format 1.2 (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads
 // (still decoded). The decoder needs nothing else; the encoder (codec/frame_predictor) fills a

@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
                  "remainder)")
       ->capture_default_str();
   app.add_flag("!--no-strip", o.strip,
-               "keep the seam strip in the Draco remainder (format 1.4 payloads)");
+               "keep the seam strip in the Draco remainder (no format 1.5 strip)");
   app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
   app.add_option("--threads", o.threads,
