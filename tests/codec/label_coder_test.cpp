@@ -131,14 +131,19 @@ TEST(LabelCoder, DamagedBytesFailAsCorrupt) {
 }
 
 TEST(LabelCoder, ExplicitLabelAbovePatchesIsCorrupt) {
-  // Labels coded for 300 patches, decoded as if there were 20: the first label beyond the
-  // recent list is coded in 9 bypass bits and read as 5, so either a label above 20 or
-  // bytes left over.
-  const std::vector<Triangle> t = grid(20, 10);
-  std::vector<uint32_t> labels(t.size(), 0);
-  for (size_t i = 0; i < labels.size(); ++i) labels[i] = uint32_t(i % 300);
-  const std::vector<uint8_t> bytes = encode_context_labels(t, labels, 299);
-  EXPECT_EQ(decode_context_labels(t, 20, bytes).status().code(), StatusCode::kCorruptStream);
+  // One triangle: no candidates, and label 25 is not among the recent labels 0..15, so it is
+  // coded explicitly in bit_width(31) = 5 bypass bits. Read with P = 24 (also 5 bits) it is a
+  // label above P; with P = 31 it decodes.
+  const std::vector<Triangle> t = {{0, 1, 2}};
+  const std::vector<uint32_t> labels = {25};
+  const std::vector<uint8_t> bytes = encode_context_labels(t, labels, 31);
+  auto ok = decode_context_labels(t, 31, bytes);
+  ASSERT_TRUE(ok.ok()) << ok.status().to_string();
+  EXPECT_EQ(*ok, labels);
+  auto bad = decode_context_labels(t, 24, bytes);
+  EXPECT_EQ(bad.status().code(), StatusCode::kCorruptStream);
+  EXPECT_NE(bad.status().to_string().find("label 25 coded explicitly"), std::string::npos)
+      << bad.status().to_string();
 }
 
 }  // namespace

@@ -191,7 +191,7 @@ TEST(PredictedFrame, ZeroDeltasCostAlmostNothing) {
 // Labels of patches over a sphere whose triangles are in a scrambled order (short runs) are coded
 // by their neighbours (format 1.6, Flags bit 4), which saves more than a byte per 32 triangles, and
 // decode to the same frame as the runs of a 1.1 payload; a 1.5 stream cannot hold them.
-TEST(PredictedFrame, LabelsCodedByNeighboursWhereSmaller) {
+TEST(PredictedFrame, LabelsCodedByNeighboursWhereTheySaveEnough) {
   Fixture f = make_fixture();
   {  // The sphere's triangles in a scrambled order: every run is short.
     Mesh shuffled = f.reference.mesh;
