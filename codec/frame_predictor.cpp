@@ -350,6 +350,9 @@ class Planner {
   bool clean_reuse();  // topology of the reused region; true if it changed
   bool clean_reuse_once();
   bool drop_chords();
+  // The reference triangles to drop under the seam's folds: seam triangles that face away
+  // from the new frame (see the definition).
+  std::vector<uint32_t> reused_under_folds(const Mesh& reused) const;
   Status place_vertices(bool* changed);  // residuals; drops what misses the surface
   Status fit_offsets(int iterations);    // normal residuals fitted to the new vertices
   void toward_prediction(std::span<const double> target, std::span<const double> slack,
@@ -440,6 +443,11 @@ constexpr uint32_t kCheckSamples = 60000;
 constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded frame's: the next
 // Plans redone with rounded residuals around the far places before reuse is dropped there.
 constexpr int kMaxTightenings = 3;
+// Plans redone after dropping the reuse under the seam's folds (reused_under_folds), each
+// without spending a round. Each fix can uncover another fold further along; 24 left no fold
+// on `blobs` frame 1 (8 left five fill triangles) and a back-facing area of 0.1% at most on any
+// frame of `blobs` at 48 voxels and of tvmc-collision (spec/MATCHING.md "Folds").
+constexpr int kMaxFoldFixes = 24;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
 // The fit's rows pull only by what they deviate beyond this fraction of the bound (the dead
@@ -1015,6 +1023,68 @@ StatusOr<DecodedFrame> Planner::decode_reuse() const {
   reuse_only.strip_triangles = 0;
   reuse_only.strip.clear();
   return reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28);
+}
+
+// A seam triangle facing away from the new frame is a fold. Where the reused boundary pokes past
+// a remainder edge snapped onto it, the gap polygon between the two lies over reused triangles
+// and its fill turns back over them (seam_zipper.cpp, fan_over_bulge, mends the cases a fan
+// from the remainder triangle's third corner can); a snapped remainder triangle can turn over
+// the same way. The frame stays manifold and within the bound, so neither the seam's conflicts
+// nor the check see it, but the decoded frame has a pleat of three layers, and the next frame
+// reuses it (session 15, `mccorpus blobs` at 48 voxels, frame 1 from a keyframe of 0: 78 of
+// 96 fill triangles; the decoded frames of that sequence had 1-4% of their area facing away
+// and 2-9% more area than their originals, tvmc-collision's up to 2%; spec/MATCHING.md
+// "Folds"). The reused triangles across such a triangle's edges between reused vertices are
+// dropped (those at its reused corners when it has no such edge), and the new frame's own
+// triangles cover their place in the next plan.
+std::vector<uint32_t> Planner::reused_under_folds(const Mesh& reused) const {
+  std::unordered_map<uint64_t, uint32_t> by_edge;  // directed canonical edge -> reused triangle
+  for (uint32_t i = 0; i < a_triangles_.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      by_edge.emplace(edge_key(a_triangles_[i][size_t(k)], a_triangles_[i][size_t((k + 1) % 3)]),
+                      i);
+  std::unordered_map<uint32_t, std::vector<uint32_t>> by_corner;  // filled when needed
+  auto at = [&](uint32_t key) {
+    return (key & kReusedBit) ? to_eigen(reused.positions[key & ~kReusedBit]) : T_.positions[key];
+  };
+  std::vector<uint32_t> hit;  // indices into a_triangles_
+  Hint last;
+  auto check = [&](const match::Tri& t) {
+    const Vec3 p0 = at(t[0]), p1 = at(t[1]), p2 = at(t[2]);
+    const Vec3 n = (p1 - p0).cross(p2 - p0);
+    if (!(n.squaredNorm() > 0)) return;
+    const auto& near = closest_from(*t_finder_, (p0 + p1 + p2) / 3.0, kExact, last);
+    if (!(n.dot(T_.triangle_cross(near.triangle)) < 0)) return;
+    bool across = false;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t x = t[size_t(k)], y = t[size_t((k + 1) % 3)];
+      if (!(x & y & kReusedBit)) continue;
+      if (auto it = by_edge.find(edge_key(y & ~kReusedBit, x & ~kReusedBit)); it != by_edge.end())
+        hit.push_back(it->second), across = true;
+    }
+    if (across) return;
+    if (by_corner.empty())
+      for (uint32_t i = 0; i < a_triangles_.size(); ++i)
+        for (uint32_t v : a_triangles_[i]) by_corner[v].push_back(i);
+    for (uint32_t x : t)
+      if (x & kReusedBit)
+        if (auto it = by_corner.find(x & ~kReusedBit); it != by_corner.end())
+          hit.insert(hit.end(), it->second.begin(), it->second.end());
+  };
+  for (const match::Tri& t : seam_.remainder)
+    if ((t[0] | t[1] | t[2]) & kReusedBit) check(t);
+  for (const match::Tri& t : seam_.fill) check(t);
+  std::sort(hit.begin(), hit.end());
+  hit.erase(std::unique(hit.begin(), hit.end()), hit.end());
+  std::vector<uint32_t> out;
+  uint32_t i = 0;  // a_triangles_ holds the labelled reference triangles in order
+  size_t next = 0;
+  for (uint32_t f = 0; f < plan_.labels.size() && next < hit.size(); ++f) {
+    if (!plan_.labels[f]) continue;
+    if (i == hit[next]) out.push_back(f), ++next;
+    ++i;
+  }
+  return out;
 }
 
 // New-frame triangles the reused region covers: all corners within the cover tolerance of it
@@ -1818,6 +1888,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
   for (uint32_t l : plan_.labels) stats_.matched_triangles += l != 0;
   tight_.assign(R_.vertex_count(), 0);
   int tightenings = 0;
+  int fold_fixes = 0;
   // A seam that cannot be closed loses the reuse around the trouble and the frame is planned
   // again; the first max_seam_repairs times that spends no round. Out of both, the reuse goes
   // by whole components.
@@ -1852,6 +1923,15 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
       seam_failure_ = "the seam would leave irregular edges";
       repair_seam(conflicts, round);
       continue;
+    }
+    if (fold_fixes < kMaxFoldFixes) {
+      if (std::vector<uint32_t> under = reused_under_folds(reused.mesh); !under.empty()) {
+        for (uint32_t f : under) plan_.labels[f] = 0;
+        stats_.dropped_folds += uint32_t(under.size());
+        ++fold_fixes;
+        --round;
+        continue;
+      }
     }
     MC_RETURN_IF_ERROR(encode_remainder(reused));
     // The promise of --max-error, checked on what the decoder will output.

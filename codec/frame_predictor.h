@@ -103,7 +103,8 @@ struct PredictorStats {
   uint32_t matched_patches = 0;      // patches the matcher returned
   uint32_t reused_triangles = 0;     // reference triangles finally reused
   uint32_t dropped_vertices = 0;     // reused vertices dropped for the error bound
-  uint32_t dropped_folds = 0;        // reused triangles dropped because they fold
+  uint32_t dropped_folds = 0;        // reused triangles dropped because they fold, or under a
+                                     // seam triangle that folds
   uint32_t dropped_topology = 0;     // ... to keep the reused region manifold, away from the
                                      // reference's own boundary, in components large enough
   uint32_t dropped_seam = 0;         // ... around loops that could not be zipped

@@ -66,6 +66,55 @@ void keep_snaps_monotone(const std::unordered_map<uint32_t, uint32_t>& a_next,
   }
 }
 
+// A remainder triangle (x, y, z) whose edge x -> y was snapped onto two reused boundary vertices
+// that are not neighbours on the reused loop spans a chord of it: the gap polygon between the
+// chord and the loop's path y -> ... -> x is the fill's. Where the reused region bulges across
+// the chord (towards z), that polygon lies over reused triangles, and its fill faces the
+// other way: a fold, manifold but back-facing, which the next frame's reuse inherits (measured
+// on `mccorpus blobs` at 48 voxels, frame 1 from a keyframe of 0: 78 of 96 fill triangles faced
+// away from the new frame; session 15, spec/MATCHING.md "Folds"). Such a triangle
+// becomes the fan (p[j+1], p[j], z) over the path instead, which meets the reused boundary edge
+// by edge and leaves no gap there, when every triangle of the fan faces the way the new frame
+// does (`normal`: the new-frame triangle's). Appends the fan and returns true, or returns false.
+constexpr double kFanMinCosine = 0.2;  // as the planner's fold test of reused triangles
+
+bool fan_over_bulge(const std::unordered_map<uint32_t, uint32_t>& a_next,
+                    std::span<const Vec3> a_pos, std::span<const Vec3> frame_pos,
+                    const Vec3& normal, const match::Tri& snapped, std::vector<match::Tri>& out) {
+  int first = -1;  // the corner x whose edge to the next corner runs between reused vertices
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t x = snapped[size_t(k)], y = snapped[size_t((k + 1) % 3)],
+                   z = snapped[size_t((k + 2) % 3)];
+    if ((x & y & kReusedBit) && !(z & kReusedBit)) first = k;
+  }
+  if (first < 0 || !(normal.norm() > 0)) return false;
+  const uint32_t x = snapped[size_t(first)] & ~kReusedBit,
+                 y = snapped[size_t((first + 1) % 3)] & ~kReusedBit,
+                 z = snapped[size_t((first + 2) % 3)];
+  std::vector<uint32_t> path{y};
+  while (path.back() != x) {
+    auto it = a_next.find(path.back());
+    if (it == a_next.end() || path.size() > size_t(kSnapWalk)) return false;
+    path.push_back(it->second);
+  }
+  if (path.size() < 3) return false;  // y -> x is a reused boundary edge: no gap
+  const Vec3 n = normal.normalized();
+  const Vec3& pz = frame_pos[z];
+  auto facing = [&](const Vec3& a, const Vec3& b) { return (b - a).cross(pz - a).dot(n); };
+  double fan = 0.0;
+  for (size_t j = 0; j + 1 < path.size(); ++j) {
+    const Vec3 &a = a_pos[path[j + 1]], &b = a_pos[path[j]];
+    const double f = facing(a, b);
+    if (!(f > kFanMinCosine * (b - a).cross(pz - a).norm())) return false;
+    fan += f;
+  }
+  // The fan covers the triangle plus the gap: less than the triangle where the gap is negative.
+  if (!(fan < facing(a_pos[x], a_pos[y]))) return false;
+  for (size_t j = 0; j + 1 < path.size(); ++j)
+    out.push_back({path[j + 1] | kReusedBit, path[j] | kReusedBit, z});
+  return true;
+}
+
 }  // namespace
 
 bool boundary_next(const std::vector<match::Tri>& triangles, std::span<const uint8_t> in_set,
@@ -256,7 +305,8 @@ bool zip_seam(const SeamInput& in, Seam& seam) {
     const match::Tri k{key(t[0]), key(t[1]), key(t[2])};
     if (k[0] == k[1] || k[1] == k[2] || k[2] == k[0]) continue;
     if ((k[0] & k[1] & k[2]) & kReusedBit) continue;
-    seam.remainder.push_back(k);
+    if (!fan_over_bulge(a_next, a_pos, T.positions, T.triangle_cross(f), k, seam.remainder))
+      seam.remainder.push_back(k);
   }
   // The snapped remainder's open edges must lie on the gap's border: between two reused
   // vertices (or on the new frame's own open boundary).

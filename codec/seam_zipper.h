@@ -13,7 +13,11 @@
 // loop where it should step back, and lay a remainder triangle over a reused one. So along
 // each remainder loop the targets are kept monotone (such a step collapses the remainder edge
 // instead), and the reused region is kept free of chords (codec/frame_predictor.cpp,
-// drop_chords). Whatever is left is found before any coding: seam_conflicts() lists the
+// drop_chords). A remainder edge snapped across a bulge of the reused boundary would leave a
+// gap polygon lying over reused triangles, filled facing the other way (a fold): its
+// triangle becomes a fan over the bulge where that fan faces the new frame's way, and the
+// planner drops the reuse under any fold that is left (spec/MATCHING.md "Folds"). Whatever is
+// left is found before any coding: seam_conflicts() lists the
 // reused vertices at edges of the planned frame that are not met once each way and at
 // vertices with more than one fan; the planner drops the reuse there and plans again.
 #pragma once

@@ -78,6 +78,28 @@ double hausdorff_rel(const Mesh& original, const Mesh& decoded) {
   return d->hausdorff / bounding_box(original).diagonal();
 }
 
+// The share of the decoded frame's area on triangles that face away from the original surface
+// (their normal against that of the original's closest triangle at their centroid): a fold of
+// the seam, which stays manifold and within the bound but renders as a pleat, and which the
+// next frame reuses. An original has none; session 15's seams left 1-4% on `blobs`.
+double folded_area_share(const Mesh& original, const Mesh& decoded) {
+  const match::Surface o = match::surface_from_arrays(original.positions, original.triangles);
+  const match::Surface d = match::surface_from_arrays(decoded.positions, decoded.triangles);
+  auto finder = match::ClosestPointFinder::build(o);
+  EXPECT_TRUE(finder.ok());
+  if (!finder.ok()) return 1.0;
+  double total = 0.0, folded = 0.0;
+  for (uint32_t f = 0; f < d.triangle_count(); ++f) {
+    const match::Vec3 n = d.triangle_cross(f);
+    total += 0.5 * n.norm();
+    const match::Tri& t = d.triangles[f];
+    const auto hit =
+        finder->closest((d.positions[t[0]] + d.positions[t[1]] + d.positions[t[2]]) / 3.0);
+    if (n.dot(o.triangle_cross(hit.triangle)) < 0) folded += 0.5 * n.norm();
+  }
+  return total > 0 ? folded / total : 0.0;
+}
+
 class PredictedStatic : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -217,9 +239,15 @@ TEST_F(PredictedStatic, CorruptedPredictedFramesFailCleanly) {
 TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
   const std::vector<Mesh> frames = corpus_frames(corpus::Kind::kBlobs, 3);
   const Encoded e = encode(frames, PredictorOptions().max_error);
-  for (size_t i = 0; i < frames.size(); ++i)
+  for (size_t i = 0; i < frames.size(); ++i) {
     EXPECT_LE(hausdorff_rel(frames[i], e.reconstructions[i].mesh), PredictorOptions().max_error)
         << "frame " << i;
+    // Deforming blobs need seams, whose fill folded over the reused region where its boundary
+    // poked past the remainder (frame_predictor.cpp, reused_under_folded_fill): 1.1% and 1.8%
+    // of frames 1 and 2 faced away before session 15.
+    EXPECT_LT(folded_area_share(frames[i], e.reconstructions[i].mesh), 1e-3) << "frame " << i;
+  }
+  EXPECT_EQ(e.stats[1].type, fmt::FrameType::kPredicted);
 }
 
 // --predicted-limit: a predicted frame is written only below that fraction of its keyframe.
@@ -336,6 +364,7 @@ void expect_closed_within_bound(const TvmcPrediction& p, int index) {
   EXPECT_LE(seam_hausdorff_rel(p.frame, p.decoded.mesh, p.stats.reused_triangles),
             PredictorOptions().max_error)
       << "frame " << index;
+  EXPECT_LT(folded_area_share(p.frame, p.decoded.mesh), 1e-3) << "frame " << index;
 }
 
 // tvmc-collision (two blobs that merge and part; every frame closed and manifold) frames whose
@@ -355,19 +384,24 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
   }
 }
 
-// Seam refinement (frame_predictor.cpp, refine_seam): tvmc-collision frame 21 from a keyframe
-// of frame 20, just after the blobs merged. Its seam triangles span the merge's curvature
-// with corners on the surface and middles up to 1.6% of the diagonal off it; dropping reuse
-// there moved the seam one vertex along and the frame stayed over the bound (a keyframe).
-// Split with new vertices on the surface, it is a predicted frame within the bound, closed
-// and manifold.
+// Seam refinement (frame_predictor.cpp, refine_seam): seam triangles across the curvature where
+// tvmc-collision's blobs merged, with corners on the surface and middles off it, are split with
+// new vertices on the surface. Found on frame 21 from a keyframe of frame 20 (middles up to 1.6%
+// of the diagonal off; dropping reuse there moved the seam one vertex along and the frame stayed
+// over the bound, a keyframe). Since session 15 drops the reuse under folded seams, frame 21's
+// seam needs no split; frame 25's (from 24) still does. Either way the frame is predicted
+// within the bound, closed and manifold.
 TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
-  TvmcPrediction p;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &p));
-  EXPECT_GT(p.stats.seam_splits, 0u);
-  expect_closed_within_bound(p, 21);
+  for (int index : {21, 25}) {
+    TvmcPrediction p;
+    ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, index, &p));
+    if (index == 25) {
+      EXPECT_GT(p.stats.seam_splits, 0u);
+    }
+    expect_closed_within_bound(p, index);
+  }
 }
 
 // The remainder's seam vertices are welded by position (format 1.3), not by the weld
@@ -456,14 +490,14 @@ TEST(Predictor, SeamStripIsCodedAgainstDecodedVertices) {
 
 // The planner's closest-point queries run in parallel (matcher threads, 0: all cores); the
 // payload is the same to the byte on one thread and on several, so a stream does not depend
-// on the machine that encoded it. Frame 21 exercises the fit, the seam, its splits and the
-// checks.
+// on the machine that encoded it. Frame 25 exercises the fit, the seam, its splits and the
+// checks (frame 21 did until session 15, whose seam no longer needs a split).
 TEST(Predictor, PayloadDoesNotDependOnTheThreadCount) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   TvmcPrediction one, three;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &one, 1));
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 21, &three, 3));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &one, 1));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &three, 3));
   EXPECT_GT(one.stats.seam_splits, 0u);
   EXPECT_EQ(one.payload, three.payload);
 }
