@@ -17,7 +17,7 @@ add_test(NAME decoder_fuzz_replay
                  ${CMAKE_CURRENT_SOURCE_DIR}/corpus/decoder ${PROJECT_SOURCE_DIR}/corpus/golden/v1.0
                  ${PROJECT_SOURCE_DIR}/corpus/golden/v1.1 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.2
                  ${PROJECT_SOURCE_DIR}/corpus/golden/v1.3 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.4
-                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.5)
+                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.5 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.6)
 
 # Seed corpus generator (run by hand: make_container_corpus fuzz/corpus/container).
 add_executable(make_container_corpus EXCLUDE_FROM_ALL make_container_corpus.cpp)
