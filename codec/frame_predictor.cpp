@@ -445,8 +445,9 @@ constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded fram
 constexpr int kMaxTightenings = 3;
 // Plans redone after dropping the reuse under the seam's folds (reused_under_folds), each
 // without spending a round. Each fix can uncover another fold further along; 24 left no fold
-// on `blobs` frame 1 (8 left five fill triangles) and a back-facing area of 0.1% at most on any
-// frame of `blobs` at 48 voxels and of tvmc-collision (spec/MATCHING.md "Folds").
+// on `blobs` frame 1 (8 left five fill triangles), at most 0.07% of a frame's area facing away
+// on `blobs` at 48 voxels and 0.4% on tvmc-collision (frame 52, where the fixes ran out;
+// spec/MATCHING.md "Folds").
 constexpr int kMaxFoldFixes = 24;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
@@ -1032,8 +1033,8 @@ StatusOr<DecodedFrame> Planner::decode_reuse() const {
 // the same way. The frame stays manifold and within the bound, so neither the seam's conflicts
 // nor the check see it, but the decoded frame has a pleat of three layers, and the next frame
 // reuses it (session 15, `mccorpus blobs` at 48 voxels, frame 1 from a keyframe of 0: 78 of
-// 96 fill triangles; the decoded frames of that sequence had 1-4% of their area facing away
-// and 2-9% more area than their originals, tvmc-collision's up to 2%; spec/MATCHING.md
+// 96 fill triangles; the decoded frames of that sequence had up to 3.9% of their area facing
+// away and 2-9% more area than their originals, tvmc-collision's up to 3.1%; spec/MATCHING.md
 // "Folds"). The reused triangles across such a triangle's edges between reused vertices are
 // dropped (those at its reused corners when it has no such edge), and the new frame's own
 // triangles cover their place in the next plan.

@@ -81,7 +81,7 @@ double hausdorff_rel(const Mesh& original, const Mesh& decoded) {
 // The share of the decoded frame's area on triangles that face away from the original surface
 // (their normal against that of the original's closest triangle at their centroid): a fold of
 // the seam, which stays manifold and within the bound but renders as a pleat, and which the
-// next frame reuses. An original has none; session 15's seams left 1-4% on `blobs`.
+// next frame reuses. An original has none; session 14's seams left up to 3.9% on `blobs`.
 double folded_area_share(const Mesh& original, const Mesh& decoded) {
   const match::Surface o = match::surface_from_arrays(original.positions, original.triangles);
   const match::Surface d = match::surface_from_arrays(decoded.positions, decoded.triangles);
@@ -243,8 +243,8 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
     EXPECT_LE(hausdorff_rel(frames[i], e.reconstructions[i].mesh), PredictorOptions().max_error)
         << "frame " << i;
     // Deforming blobs need seams, whose fill folded over the reused region where its boundary
-    // poked past the remainder (frame_predictor.cpp, reused_under_folded_fill): 1.1% and 1.8%
-    // of frames 1 and 2 faced away before session 15.
+    // poked past the remainder (frame_predictor.cpp, reused_under_folds): 1.0% and 1.8% of
+    // frames 1 and 2 faced away before session 15.
     EXPECT_LT(folded_area_share(frames[i], e.reconstructions[i].mesh), 1e-3) << "frame " << i;
   }
   EXPECT_EQ(e.stats[1].type, fmt::FrameType::kPredicted);
