@@ -45,7 +45,7 @@ if(MC_BUILD_FUZZERS)
   # buffers still show).
   set(mc_decoder_sources ${PROJECT_SOURCE_DIR}/codec/mesh.cpp
       ${PROJECT_SOURCE_DIR}/codec/keyframe_codec.cpp ${PROJECT_SOURCE_DIR}/codec/predicted_frame.cpp
-      ${PROJECT_SOURCE_DIR}/codec/residual_coder.cpp
+      ${PROJECT_SOURCE_DIR}/codec/residual_coder.cpp ${PROJECT_SOURCE_DIR}/codec/label_coder.cpp
       ${PROJECT_SOURCE_DIR}/codec/seam_fill.cpp ${PROJECT_SOURCE_DIR}/codec/seam_strip.cpp
       ${PROJECT_SOURCE_DIR}/codec/decoder.cpp)
   add_executable(decoder_fuzz decoder_fuzz.cpp ${mc_format_sources} ${mc_decoder_sources})
