@@ -10,7 +10,6 @@
 // frame: the re-tessellation limit (spec/MATCHING.md "Blobs: the re-tessellation limit").
 //
 // Usage: bench_retessellation KIND RESOLUTION FRAME
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -37,20 +36,12 @@ StatusOr<Mesh> extract(corpus::Kind kind, uint32_t frame, uint32_t resolution, b
   return corpus::extract_surface(field.field, options);
 }
 
-double diagonal(const Mesh& m) {
-  Box3f box;
-  for (const Vec3f& p : m.positions) box.extend(p);
-  double d2 = 0;
-  for (int a = 0; a < 3; ++a) d2 += double(box.max[a] - box.min[a]) * (box.max[a] - box.min[a]);
-  return std::sqrt(d2);
-}
-
 StatusOr<double> distance_rel(const Mesh& a, const Mesh& b) {
   MC_ASSIGN_OR_RETURN(const double d,
                       match::grid_hausdorff(match::surface_from_arrays(a.positions, a.triangles),
                                             match::surface_from_arrays(b.positions, b.triangles),
                                             kGridIntervals, 0));
-  return d / diagonal(b);
+  return d / bounding_box(b).diagonal();
 }
 
 int run(corpus::Kind kind, uint32_t resolution, uint32_t frame) {
