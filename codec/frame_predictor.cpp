@@ -342,6 +342,11 @@ class Planner {
   match::UnionFind vertex_connected(std::span<const uint32_t> labels) const;
   // Plans a predicted frame from patches_ (labels, placement, cover, seam, checks).
   StatusOr<std::optional<PredictedFrame>> plan();
+  // plan() with the tight dead zone at the tight vertices (tight_fit) or the loose one
+  // everywhere.
+  StatusOr<std::optional<PredictedFrame>> plan_with(bool tight_fit);
+  bool tight_fit_ = true;
+  bool tightened_ = false;  // a plan of the current plan_with() marked vertices tight
   // One plan; `broad`: far places are dropped by far_fraction's broad rule from the first round.
   StatusOr<std::optional<PredictedFrame>> plan_once(bool broad);
   double lowest_over_bound_ = 0;  // of plan_once's failed checks: the lowest Hausdorff (rel.)
@@ -391,7 +396,7 @@ class Planner {
   std::vector<FarDrop> far_drops_;  // of the current plan_once
   double edge_length_ = 0;          // mean edge length of the reference
   // Marks the reference vertices of `canonical` and their neighbours tight; true if any was
-  // not (and residual slack is in use).
+  // not.
   bool tighten_around(std::span<const uint32_t> canonical);
   // `fraction`: of the bound (far_fraction: 0.95 in the first rounds, then 0.7).
   StatusOr<std::vector<uint32_t>> far_reused_vertices(const DecodedFrame& decoded,
@@ -420,7 +425,8 @@ class Planner {
   match::MatchResult match_;
   std::vector<PatchInfo> patches_;
   std::vector<uint8_t> needs_fit_;  // per reused vertex: beyond the tolerance without residual
-  std::vector<uint8_t> tight_;      // per reference vertex: residuals rounded, not slack
+  std::vector<uint8_t> tight_;      // per reference vertex: residuals rounded, not slack, and
+                                    // its rows fitted with the tight dead zone
 
   PredictedFrame plan_;
   ReuseLayout layout_;
@@ -441,7 +447,8 @@ constexpr double kCoverFactor = 2.0;
 // against 0.99.)
 constexpr uint32_t kCheckSamples = 60000;
 constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded frame's: the next
-// Plans redone with rounded residuals around the far places before reuse is dropped there.
+// Plans redone with a tighter fit and rounded residuals around the far places before reuse is
+// dropped there.
 constexpr int kMaxTightenings = 3;
 // Plans redone after dropping the reuse under the seam's folds (reused_under_folds), each
 // without spending a round. Each fix can uncover another fold further along; 24 left no fold
@@ -454,6 +461,10 @@ constexpr double kSlackBudget = 0.85;
 // The fit's rows pull only by what they deviate beyond this fraction of the bound (the dead
 // zone of fit_offsets(); spec/MATCHING.md "Dead zone": 0.6, 0.7, 0.75, 0.8 measured).
 constexpr double kFitDeadZone = 0.7;
+// ... and rows at a vertex marked tight (around a place where a decoded plan was over the
+// bound) beyond this smaller one: the fit pulls harder only where the bound needs it
+// (spec/MATCHING.md "Dead zone", "Tighter where the check failed").
+constexpr double kTightDeadZone = 0.4;
 // A failed check drops the reuse around the decoded triangles farther than a fraction of the
 // bound from the new frame (either way): 0.95 in the first three rounds, then 0.7 (the broad
 // rule). (0.7 from the first round cut static30 frames to 90% reuse, 2.5-3.5 KB, where the only
@@ -750,7 +761,9 @@ Status Planner::place_vertices(bool* changed) {
 // as surface fitting does (Hoppe et al., "Mesh optimization", SIGGRAPH 1993, the
 // vertex-position step), but with a dead zone (the epsilon-insensitive loss of support vector
 // regression, Vapnik 1995): a row closer than 0.7 x the bound pulls nothing, so the offsets go
-// where the bound needs them and stay zero elsewhere, which is what costs the fewest bits. (Plain
+// where the bound needs them and stay zero elsewhere, which is what costs the fewest bits; a row
+// at a vertex marked tight (around a place where a decoded plan was over the bound) pulls beyond
+// 0.4 x the bound, so that the fit there settles farther inside the bound. (Plain
 // least squares pulled every vertex onto the other tessellation: on static30 a third of the
 // residuals were nonzero, 7.1x per-frame Draco at equal RMS against 12.5x now.) Rows are
 // two-sided, as the Hausdorff distance is:
@@ -803,7 +816,8 @@ Status Planner::fit_offsets(int iterations) {
   A.triangles = tris;
   const match::Adjacency a_nb = match::vertex_neighbours(A);
   const double trigger = 0.6 * options_.max_error * diag_;
-  const double dead_zone = kFitDeadZone * options_.max_error * diag_;
+  const double loose_zone = kFitDeadZone * options_.max_error * diag_;
+  const double tight_zone = kTightDeadZone * options_.max_error * diag_;
   const double lambda = 0.05, mu = 0.1;
   struct Row {
     std::array<uint32_t, 3> v;
@@ -896,6 +910,10 @@ Status Planner::fit_offsets(int iterations) {
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m);
     for (const Row& row : rows) {
       // The dead zone: a row within it pulls nothing; beyond it, only by what is beyond.
+      const bool tight =
+          tight_fit_ && (tight_[layout_.vertices[row.v[0]]] || tight_[layout_.vertices[row.v[1]]] ||
+                         tight_[layout_.vertices[row.v[2]]]);
+      const double dead_zone = tight ? tight_zone : loose_zone;
       if (std::abs(row.r) <= dead_zone) continue;
       const double r = row.r > 0 ? row.r - dead_zone : row.r + dead_zone;
       for (int a = 0; a < 3; ++a) {
@@ -1616,7 +1634,6 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
 }
 
 bool Planner::tighten_around(std::span<const uint32_t> canonical) {
-  if (!(options_.residual_slack > 0.5)) return false;
   bool changed = false;
   for (uint32_t c : canonical) {
     const uint32_t v = layout_.vertices[c];
@@ -1861,7 +1878,27 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
   return best;
 }
 
+// The tight fit keeps reuse the rounds would otherwise drop, and once in a while that reuse
+// leaves a seam that cannot be closed where the loose fit's plan closes it (tvmc-collision
+// frame 21 from a keyframe of frame 20): a frame that the tight fit could not plan is planned
+// once more with the loose fit everywhere.
 StatusOr<std::optional<PredictedFrame>> Planner::plan() {
+  const PredictorStats before = stats_;
+  MC_ASSIGN_OR_RETURN(auto tight, plan_with(true));
+  if (tight || !tightened_ || stats_.failure == kNotSmaller) return tight;
+  const double tight_seconds = stats_.plan_seconds;
+  const uint32_t tight_rounds = stats_.rounds;
+  stats_ = before;
+  reset_plan();
+  MC_ASSIGN_OR_RETURN(auto loose, plan_with(false));
+  stats_.plan_seconds += tight_seconds;
+  stats_.rounds += tight_rounds;
+  return loose;
+}
+
+StatusOr<std::optional<PredictedFrame>> Planner::plan_with(bool tight_fit) {
+  tight_fit_ = tight_fit;
+  tightened_ = false;
   const PredictorStats before = stats_;
   MC_ASSIGN_OR_RETURN(auto gentle, plan_once(false));
   if (gentle || stats_.failure == kNotSmaller ||
@@ -1990,9 +2027,11 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
       if (round + 1 < options_.max_rounds) {
         MC_ASSIGN_OR_RETURN(std::vector<uint32_t> far,
                             far_reused_vertices(decoded, far_fraction(round, broad)));
-        // First the residuals there go back to rounding (no round spent, once per place).
+        // First the fit there tightens and its residuals go back to rounding (no round spent,
+        // once per place).
         if (tightenings < kMaxTightenings && tighten_around(far)) {
           ++tightenings;
+          tightened_ = true;
           --round;
           continue;
         }

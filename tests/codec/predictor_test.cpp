@@ -248,6 +248,10 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
     EXPECT_LT(folded_area_share(frames[i], e.reconstructions[i].mesh), 1e-3) << "frame " << i;
   }
   EXPECT_EQ(e.stats[1].type, fmt::FrameType::kPredicted);
+  // Where a decoded plan is over the bound the fit tightens its dead zone there (0.7 -> 0.4 of
+  // the bound) before any reuse is dropped: frame 1 rebuilds 95.4% of its area from the
+  // keyframe, against 88.8% with the loose dead zone everywhere (session 16).
+  EXPECT_GT(e.stats[1].reused_area_fraction, 0.93);
 }
 
 // --predicted-limit: a predicted frame is written only below that fraction of its keyframe.
@@ -390,7 +394,8 @@ TEST(Predictor, TvmcSeamsCloseWhereTheyUsedToFail) {
 // of the diagonal off; dropping reuse there moved the seam one vertex along and the frame stayed
 // over the bound, a keyframe). Since session 15 drops the reuse under folded seams, frame 21's
 // seam needs no split; frame 25's (from 24) still does. Either way the frame is predicted
-// within the bound, closed and manifold.
+// within the bound, closed and manifold. (Frame 21 also needs the planner's retry with the
+// loose dead zone, session 16: the tight fit's plans leave seams that cannot be closed.)
 TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
