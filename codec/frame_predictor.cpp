@@ -345,6 +345,11 @@ class Planner {
   // plan() with the tight dead zone at the tight vertices (tight_fit) or the loose one
   // everywhere.
   StatusOr<std::optional<PredictedFrame>> plan_with(bool tight_fit);
+  // A plan made again after one that found nothing: from the stats as they were `before` it,
+  // with its time and rounds added.
+  StatusOr<std::optional<PredictedFrame>> plan_again(
+      const PredictorStats& before,
+      const std::function<StatusOr<std::optional<PredictedFrame>>()>& again);
   bool tight_fit_ = true;
   bool tightened_ = false;  // a plan of the current plan_with() marked vertices tight
   // One plan; `broad`: far places are dropped by far_fraction's broad rule from the first round.
@@ -1886,14 +1891,20 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan() {
   const PredictorStats before = stats_;
   MC_ASSIGN_OR_RETURN(auto tight, plan_with(true));
   if (tight || !tightened_ || stats_.failure == kNotSmaller) return tight;
-  const double tight_seconds = stats_.plan_seconds;
-  const uint32_t tight_rounds = stats_.rounds;
+  return plan_again(before, [this] { return plan_with(false); });
+}
+
+StatusOr<std::optional<PredictedFrame>> Planner::plan_again(
+    const PredictorStats& before,
+    const std::function<StatusOr<std::optional<PredictedFrame>>()>& again) {
+  const double first_seconds = stats_.plan_seconds;
+  const uint32_t first_rounds = stats_.rounds;
   stats_ = before;
   reset_plan();
-  MC_ASSIGN_OR_RETURN(auto loose, plan_with(false));
-  stats_.plan_seconds += tight_seconds;
-  stats_.rounds += tight_rounds;
-  return loose;
+  MC_ASSIGN_OR_RETURN(auto second, again());
+  stats_.plan_seconds += first_seconds;
+  stats_.rounds += first_rounds;
+  return second;
 }
 
 StatusOr<std::optional<PredictedFrame>> Planner::plan_with(bool tight_fit) {
@@ -1904,14 +1915,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_with(bool tight_fit) {
   if (gentle || stats_.failure == kNotSmaller ||
       !(lowest_over_bound_ <= kBroadRetryFactor * options_.max_error))
     return gentle;
-  const double gentle_seconds = stats_.plan_seconds;
-  const uint32_t gentle_rounds = stats_.rounds;
-  stats_ = before;
-  reset_plan();
-  MC_ASSIGN_OR_RETURN(auto broad, plan_once(true));
-  stats_.plan_seconds += gentle_seconds;
-  stats_.rounds += gentle_rounds;
-  return broad;
+  return plan_again(before, [this] { return plan_once(true); });
 }
 
 StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
