@@ -80,8 +80,8 @@ struct PredictorOptions {
   // to the decoder's prediction is taken (0.5: plain rounding; the vertices the fit left at
   // zero are always rounded). Where the decoded frame would then exceed the bound, the
   // residuals around the place go back to rounding (and the fit there tightens) before any
-  // reuse is dropped. Measured on
-  // static, rigid and tvmc-collision (spec/MATCHING.md, "Reuse in the codec", "Dead zone"): 1.5.
+  // reuse is dropped. Measured on static, rigid and tvmc-collision (spec/MATCHING.md, "Reuse
+  // in the codec", "Dead zone"): 1.5.
   double residual_slack = 1.5;
   int max_rounds = 6;                    // plans tried (the last drops whole components)
   int max_seam_repairs = 10;  // seams that could not be closed, planned again without a round
