@@ -1764,6 +1764,77 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
   return regions;
 }
 
+// The motions of a component's regions, made to agree where they meet (thesis ch. 7, "ICP
+// modification": a soft constraint for the placement in R^3 in terms of the adjacent patches).
+// Point-to-plane ICP leaves a region free to slide along a surface that is curved alike
+// everywhere (a blob), so regions aligned one by one part at their borders, and the reused
+// triangles there, whose corners move with another region's motion, stretch or fold (blobs48
+// frames 0-5: folds dropped 3,196 reused triangles, 45% of all the reuse the plans dropped). So
+// each region is aligned on its own from the component's motion, then kBorderPasses times
+// again from its last motion with a soft constraint (IcpConstraint, weight kBorderWeight per
+// vertex against ICP's unit weight per pair) that pulls each of its border vertices towards the
+// mean of where the other regions at that vertex put it; a pass reads the motions of the pass
+// before (Jacobi), so the order of the regions does not matter. spec/MATCHING.md "Regions that
+// agree at their borders" has the measurements.
+constexpr int kBorderPasses = 3;
+constexpr double kBorderWeight = 0.5;
+
+std::vector<match::RigidTransform> agreeing_region_motions(
+    const Surface& reference, const Surface& target, std::span<const std::vector<uint32_t>> regions,
+    const match::RigidTransform& start, const match::IcpOptions& icp) {
+  std::vector<Surface> meshes;
+  for (const std::vector<uint32_t>& r : regions)
+    meshes.push_back(match::local_patch(reference, r).mesh);
+  std::vector<match::RigidTransform> motions(regions.size(), start);
+  for (size_t r = 0; r < regions.size(); ++r) {
+    auto fit = match::icp_align(meshes[r], target, start, icp);
+    if (fit.ok()) motions[r] = fit->transform;
+  }
+  // (vertex, region) for every distinct vertex of every region, by vertex.
+  std::vector<std::pair<uint32_t, uint32_t>> at;
+  for (uint32_t r = 0; r < regions.size(); ++r)
+    for (uint32_t f : regions[r])
+      for (uint32_t v : reference.triangles[f]) at.emplace_back(v, r);
+  std::sort(at.begin(), at.end());
+  at.erase(std::unique(at.begin(), at.end()), at.end());
+  // Per region its border vertices, each with the other regions there.
+  struct Border {
+    uint32_t vertex;
+    std::vector<uint32_t> others;
+  };
+  std::vector<std::vector<Border>> borders(regions.size());
+  for (size_t i = 0; i < at.size();) {
+    size_t j = i;
+    while (j < at.size() && at[j].first == at[i].first) ++j;
+    for (size_t k = i; j - i > 1 && k < j; ++k) {
+      Border b{at[k].first, {}};
+      for (size_t o = i; o < j; ++o)
+        if (o != k) b.others.push_back(at[o].second);
+      borders[at[k].second].push_back(std::move(b));
+    }
+    i = j;
+  }
+  for (int pass = 0; pass < kBorderPasses; ++pass) {
+    std::vector<match::RigidTransform> next = motions;
+    for (size_t r = 0; r < regions.size(); ++r) {
+      if (borders[r].empty()) continue;
+      match::IcpConstraint c;
+      c.weight = kBorderWeight;
+      for (const Border& b : borders[r]) {
+        const Vec3& p = reference.positions[b.vertex];
+        Vec3 mean = Vec3::Zero();
+        for (uint32_t o : b.others) mean += motions[o].apply(p);
+        c.source_points.push_back(p);
+        c.target_points.push_back(mean / double(b.others.size()));
+      }
+      auto fit = match::icp_align(meshes[r], target, motions[r], icp, &c);
+      if (fit.ok()) next[r] = fit->transform;
+    }
+    motions = std::move(next);
+  }
+  return motions;
+}
+
 // Whole connected components of the reference, each aligned rigidly to the new frame by
 // point-to-plane ICP from the identity (thesis Algorithm 3, eq. 4.2; matcher/icp.h). A
 // component's vertices land at the closest points of the new frame to their moved positions,
@@ -1773,8 +1844,9 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
 // blobs that deform, merge or part; a re-tessellated rigid shape stays at 1-2e-4 of the
 // diagonal, under it, and splitting it would cost residuals) is split into regions of about
 // kRegionTriangles triangles, each aligned by ICP from the component's motion with a small
-// point-to-point term against tangential sliding: a piecewise rigid motion whose regions
-// share their border vertices, so again no seam between them.
+// point-to-point term against tangential sliding and a soft constraint to agree with its
+// neighbours (agreeing_region_motions()): a piecewise rigid motion whose regions share their
+// border vertices, so again no seam between them.
 constexpr uint32_t kRegionTriangles = 300;
 
 std::vector<PatchInfo> Planner::component_patches() const {
@@ -1810,10 +1882,10 @@ std::vector<PatchInfo> Planner::component_patches() const {
     }
     match::IcpOptions local = icp;
     local.point_weight = 0.1;
-    for (std::vector<uint32_t>& region : split_regions(R_, nb, tris, kRegionTriangles)) {
-      auto refit = match::icp_align(match::local_patch(R_, region).mesh, T_, fit->transform, local);
-      add(std::move(region), refit.ok() ? refit->transform : fit->transform);
-    }
+    std::vector<std::vector<uint32_t>> regions = split_regions(R_, nb, tris, kRegionTriangles);
+    const std::vector<match::RigidTransform> motions =
+        agreeing_region_motions(R_, T_, regions, fit->transform, local);
+    for (size_t r = 0; r < regions.size(); ++r) add(std::move(regions[r]), motions[r]);
   }
   return out;
 }

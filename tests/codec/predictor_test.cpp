@@ -252,6 +252,11 @@ TEST(Predictor, DefaultBoundHoldsOnEveryFrame) {
   // the bound) before any reuse is dropped: frame 1 rebuilds 95.4% of its area from the
   // keyframe, against 88.8% with the loose dead zone everywhere (session 16).
   EXPECT_GT(e.stats[1].reused_area_fraction, 0.93);
+  // The blobs deform, so they are reused as ICP regions; aligned one by one the regions slid
+  // apart along the blobs and the triangles at their borders folded: frame 2 rebuilt 79.1% of
+  // its area from frame 1 before the regions were made to agree at their borders (session 17).
+  EXPECT_EQ(e.stats[2].type, fmt::FrameType::kPredicted);
+  EXPECT_GT(e.stats[2].reused_area_fraction, 0.93);
 }
 
 // --predicted-limit: a predicted frame is written only below that fraction of its keyframe.
