@@ -1773,15 +1773,20 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
 // each region is aligned on its own from the component's motion, then kBorderPasses times
 // again from its last motion with a soft constraint (IcpConstraint, weight kBorderWeight per
 // vertex against ICP's unit weight per pair) that pulls each of its border vertices towards the
-// mean of where the other regions at that vertex put it; a pass reads the motions of the pass
-// before (Jacobi), so the order of the regions does not matter. spec/MATCHING.md "Regions that
-// agree at their borders" has the measurements.
+// mean of where the other regions at that vertex put it, moved along the vertex's tangent plane
+// only: the sliding is what point-to-plane leaves free, while the position along the normal
+// stays the region's own fit (pulled along the normal too, the regions fitted the surface
+// worse: tvmc-collision 2.37x at equal RMS against 2.44x without the constraint and 2.49x with
+// it in the tangent plane). A pass reads the motions of the pass before (Jacobi), so the order
+// of the regions does not matter. spec/MATCHING.md "Regions that agree at their borders" has
+// the measurements.
 constexpr int kBorderPasses = 3;
 constexpr double kBorderWeight = 0.5;
 
 std::vector<match::RigidTransform> agreeing_region_motions(
-    const Surface& reference, const Surface& target, std::span<const std::vector<uint32_t>> regions,
-    const match::RigidTransform& start, const match::IcpOptions& icp) {
+    const Surface& reference, std::span<const Vec3d> normals, const Surface& target,
+    std::span<const std::vector<uint32_t>> regions, const match::RigidTransform& start,
+    const match::IcpOptions& icp) {
   std::vector<Surface> meshes;
   for (const std::vector<uint32_t>& r : regions)
     meshes.push_back(match::local_patch(reference, r).mesh);
@@ -1824,8 +1829,11 @@ std::vector<match::RigidTransform> agreeing_region_motions(
         const Vec3& p = reference.positions[b.vertex];
         Vec3 mean = Vec3::Zero();
         for (uint32_t o : b.others) mean += motions[o].apply(p);
+        mean /= double(b.others.size());
+        const Vec3 own = motions[r].apply(p);
+        const Vec3 n = (motions[r].rotation * to_eigen(normals[b.vertex])).normalized();
         c.source_points.push_back(p);
-        c.target_points.push_back(mean / double(b.others.size()));
+        c.target_points.push_back(mean - n * (mean - own).dot(n));
       }
       auto fit = match::icp_align(meshes[r], target, motions[r], icp, &c);
       if (fit.ok()) next[r] = fit->transform;
@@ -1884,7 +1892,7 @@ std::vector<PatchInfo> Planner::component_patches() const {
     local.point_weight = 0.1;
     std::vector<std::vector<uint32_t>> regions = split_regions(R_, nb, tris, kRegionTriangles);
     const std::vector<match::RigidTransform> motions =
-        agreeing_region_motions(R_, T_, regions, fit->transform, local);
+        agreeing_region_motions(R_, normals_, T_, regions, fit->transform, local);
     for (size_t r = 0; r < regions.size(); ++r) add(std::move(regions[r]), motions[r]);
   }
   return out;
