@@ -1776,10 +1776,9 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
 // mean of where the other regions at that vertex put it, moved along the vertex's tangent plane
 // only: the sliding is what point-to-plane leaves free, while the position along the normal
 // stays the region's own fit (pulled along the normal too, the regions fitted the surface
-// worse: tvmc-collision 2.37x at equal RMS against 2.44x without the constraint and 2.49x with
-// it in the tangent plane). A pass reads the motions of the pass before (Jacobi), so the order
-// of the regions does not matter. spec/MATCHING.md "Regions that agree at their borders" has
-// the measurements.
+// worse: tvmc-collision's RMS rose by a sixth). A pass reads the motions of the pass before
+// (Jacobi), so the order of the regions does not matter. spec/MATCHING.md "Regions that agree
+// at their borders" has the measurements.
 constexpr int kBorderPasses = 3;
 constexpr double kBorderWeight = 0.5;
 
