@@ -1725,10 +1725,7 @@ void Planner::drop_far(std::span<const uint32_t> canonical) {
 
 // Splits triangles (one component, ascending) into regions of about `target` triangles:
 // farthest-point seeds, then each vertex to its geodesically nearest seed (multi-source
-// Dijkstra over the edges), each triangle to the region of most of its corners (of its corners'
-// smallest region where all three differ). The labels pay for every triangle along a border, and
-// a triangle by its first corner made the borders ragged: on blobs48 the labels were 24.9 KB
-// against 21.4 KB (spec/MATCHING.md "Regions that agree at their borders").
+// Dijkstra over the edges), each triangle to its first corner's region.
 std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::Adjacency& nb,
                                                  std::span<const uint32_t> tris, uint32_t target) {
   const size_t count = std::max<size_t>(1, (tris.size() + target / 2) / target);
@@ -1762,11 +1759,7 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
       if (region[w] == kNone) queue.emplace(d + (s.positions[w] - s.positions[v]).norm(), w, r);
   }
   std::vector<std::vector<uint32_t>> regions(seeds.size());
-  for (uint32_t f : tris) {
-    const uint32_t a = region[s.triangles[f][0]], b = region[s.triangles[f][1]],
-                   c = region[s.triangles[f][2]];
-    regions[b == c ? b : (a == b || a == c) ? a : std::min({a, b, c})].push_back(f);
-  }
+  for (uint32_t f : tris) regions[region[s.triangles[f][0]]].push_back(f);
   std::erase_if(regions, [](const std::vector<uint32_t>& r) { return r.empty(); });
   return regions;
 }
