@@ -456,11 +456,13 @@ constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded fram
 // dropped there.
 constexpr int kMaxTightenings = 3;
 // Plans redone after dropping the reuse under the seam's folds (reused_under_folds), each
-// without spending a round. Each fix can uncover another fold further along; 24 left no fold
-// on `blobs` frame 1 (8 left five fill triangles), at most 0.07% of a frame's area facing away
-// on `blobs` at 48 voxels and 0.4% on tvmc-collision (frame 52, where the fixes ran out;
-// spec/MATCHING.md "Folds").
-constexpr int kMaxFoldFixes = 24;
+// without spending a round. Each fix can uncover another fold further along: tvmc-collision
+// frame 25 from a keyframe of 24 takes 33 (after 24, 0.11% of its area faced away); on `blobs`
+// frame 1, 8 left five folded fill triangles, 24 none. Folds left after all of them are a seam
+// that cannot be closed (plan_once). The default streams of static30, rigid30, blobs48 and
+// tvmc-collision are byte for byte those of 24 fixes and no such repair (spec/MATCHING.md
+// "Folds").
+constexpr int kMaxFoldFixes = 96;
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
 // The fit's rows pull only by what they deviate beyond this fraction of the bound (the dead
@@ -1725,7 +1727,10 @@ void Planner::drop_far(std::span<const uint32_t> canonical) {
 
 // Splits triangles (one component, ascending) into regions of about `target` triangles:
 // farthest-point seeds, then each vertex to its geodesically nearest seed (multi-source
-// Dijkstra over the edges), each triangle to its first corner's region.
+// Dijkstra over the edges), each triangle to the region of most of its corners (of its corners'
+// smallest region where all three differ). The labels pay for every triangle along a border, and
+// a triangle by its first corner made the borders ragged: on blobs48 the labels were 24.9 KB
+// against 21.4 KB (spec/MATCHING.md "Regions that agree at their borders").
 std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::Adjacency& nb,
                                                  std::span<const uint32_t> tris, uint32_t target) {
   const size_t count = std::max<size_t>(1, (tris.size() + target / 2) / target);
@@ -1759,7 +1764,11 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
       if (region[w] == kNone) queue.emplace(d + (s.positions[w] - s.positions[v]).norm(), w, r);
   }
   std::vector<std::vector<uint32_t>> regions(seeds.size());
-  for (uint32_t f : tris) regions[region[s.triangles[f][0]]].push_back(f);
+  for (uint32_t f : tris) {
+    const uint32_t a = region[s.triangles[f][0]], b = region[s.triangles[f][1]],
+                   c = region[s.triangles[f][2]];
+    regions[b == c ? b : (a == b || a == c) ? a : std::min({a, b, c})].push_back(f);
+  }
   std::erase_if(regions, [](const std::vector<uint32_t>& r) { return r.empty(); });
   return regions;
 }
@@ -2045,14 +2054,22 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
       repair_seam(conflicts, round);
       continue;
     }
-    if (fold_fixes < kMaxFoldFixes) {
-      if (std::vector<uint32_t> under = reused_under_folds(reused.mesh); !under.empty()) {
+    if (std::vector<uint32_t> under = reused_under_folds(reused.mesh); !under.empty()) {
+      if (fold_fixes < kMaxFoldFixes) {
         for (uint32_t f : under) plan_.labels[f] = 0;
         stats_.dropped_folds += uint32_t(under.size());
         ++fold_fixes;
         --round;
         continue;
       }
+      // Out of fixes, the folds left are a seam that cannot be closed: the reuse around them
+      // goes as around any other.
+      std::vector<uint32_t> around;
+      for (uint32_t f : under)
+        for (uint32_t v : R_.triangles[f]) around.push_back(layout_.slot[v]);
+      seam_failure_ = "the seam would fold";
+      repair_seam(around, round);
+      continue;
     }
     MC_RETURN_IF_ERROR(encode_remainder(reused));
     // The promise of --max-error, checked on what the decoder will output.
