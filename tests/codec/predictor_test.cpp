@@ -308,7 +308,8 @@ void tvmc_pair_from_keyframe(const std::string& dir, int index, TvmcPair* out) {
 }
 
 void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out,
-                                int threads = 0, bool coded_strip = true) {
+                                int threads = 0, bool coded_strip = true,
+                                int max_fold_fixes = PredictorOptions().max_fold_fixes) {
   TvmcPair pair;
   ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, index, &pair));
   const KeyframeSettings settings;
@@ -316,6 +317,7 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   PredictorOptions options;
   options.match.threads = threads;
   options.coded_strip = coded_strip;
+  options.max_fold_fixes = max_fold_fixes;
   MatcherPredictor predictor(options);
   auto plan = predictor.predict(reference, pair.frame, settings, 0);
   ASSERT_TRUE(plan.ok()) << plan.status().to_string();
@@ -412,6 +414,19 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
     }
     expect_closed_within_bound(p, index);
   }
+}
+
+// A plan whose fold fixes run out does not keep the folds the last fix uncovered: the reuse
+// around them goes as around any seam that cannot be closed. tvmc-collision frame 25 from a
+// keyframe of 24 takes 33 fixes; allowed 24, it decoded with 0.11% of its area facing away
+// until session 18 (the test's bound 0.1%), and now gives up reuse there instead.
+TEST(Predictor, FoldsLeftWhenTheFixesRunOutAreNotKept) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  TvmcPrediction p;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &p, 0, true, 24));
+  EXPECT_GT(p.stats.reused_triangles, 0u);
+  expect_closed_within_bound(p, 25);
 }
 
 // The remainder's seam vertices are welded by position (format 1.3), not by the weld
