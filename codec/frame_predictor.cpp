@@ -455,13 +455,6 @@ constexpr uint64_t kCheckSeed = 1;  // the new frame's samples; the decoded fram
 // Plans redone with a tighter fit and rounded residuals around the far places before reuse is
 // dropped there.
 constexpr int kMaxTightenings = 3;
-// PredictorOptions::max_fold_fixes: plans redone after dropping the reuse under the seam's
-// folds (reused_under_folds), each without spending a round. Each fix can uncover another fold
-// further along: tvmc-collision frame 25 from a keyframe of 24 takes 33 (after 24, 0.11% of its
-// area faced away); on `blobs` frame 1, 8 left five folded fill triangles, 24 none. Folds left
-// after all of them are a seam that cannot be closed (plan_once). The default streams of
-// static30, rigid30, blobs48 and tvmc-collision are byte for byte those of 24 fixes and no such
-// repair (spec/MATCHING.md "Folds").
 // Residual slack may take a fitted row's deviation up to this fraction of the bound.
 constexpr double kSlackBudget = 0.85;
 // The fit's rows pull only by what they deviate beyond this fraction of the bound (the dead

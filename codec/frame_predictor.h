@@ -85,9 +85,12 @@ struct PredictorOptions {
   double residual_slack = 1.5;
   int max_rounds = 6;                    // plans tried (the last drops whole components)
   int max_seam_repairs = 10;  // seams that could not be closed, planned again without a round
-  // Plans redone after dropping the reuse under the seam's folds, without a round; folds left
-  // after them lose the reuse around them as a seam that cannot be closed (spec/MATCHING.md
-  // "Folds": tvmc-collision frame 25 from a keyframe of 24 takes 33).
+  // Plans redone after dropping the reuse under the seam's folds (reused_under_folds), without
+  // a round; each fix can uncover another fold further along (tvmc-collision frame 25 from a
+  // keyframe of 24 takes 33: after 24, 0.11% of its area faced away; `blobs` frame 1 takes 24).
+  // Folds left after them lose the reuse around them as a seam that cannot be closed. The
+  // default streams of static30, rigid30, blobs48 and tvmc-collision need no more than 24
+  // (spec/MATCHING.md "Folds").
   int max_fold_fixes = 96;
   // Patch sources. Components: each connected component of the reference, aligned whole by
   // ICP from the identity (the small-motion fast path). Matcher: match_meshes' patches, tried
