@@ -4,9 +4,11 @@
 // coding (codec/residual_coder.h), and prints the order-0 entropy of the deltas (H0, bytes),
 // the residual section (with its size varint) and the payload in bytes, and the CPU time to
 // parse and to decode each payload (best of --runs). Because both codings serialize one
-// PredictedFrame, the comparison does not depend on the encoder that planned it. The last three
+// PredictedFrame, the comparison does not depend on the encoder that planned it. The last five
 // columns are the labels: the bytes of their field as format 1.1's zstd runs and as format 1.6's
-// neighbour coding (codec/label_coder.h), and the time to decode the latter (best of --runs).
+// neighbour coding (codec/label_coder.h), the time to decode the latter (best of --runs), and
+// for a frame coded with seeds (format 1.7) the bytes of the seeds' flood field and the time to
+// decode it (codec/region_flood.h; 0 for other frames).
 //
 // Usage: bench_residuals [--runs N] STREAM.mcs...
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include "codec/decoder.h"
 #include "codec/label_coder.h"
 #include "codec/predicted_frame.h"
+#include "codec/region_flood.h"
 #include "format/bytes.h"
 #include "format/compression.h"
 
@@ -82,8 +85,8 @@ size_t bytes_before_labels(const PredictedFrame& f) {
 }
 
 struct Totals {
-  size_t label_runs = 0, label_neighbours = 0;
-  double label_decode = 0;
+  size_t label_runs = 0, label_neighbours = 0, label_flood = 0, flooded = 0;
+  double label_decode = 0, flood_decode = 0;
   size_t frames = 0, residuals = 0;
   size_t zstd_section = 0, range_section = 0, zstd_payload = 0, range_payload = 0;
   double entropy = 0;
@@ -112,9 +115,10 @@ int main(int argc, char** argv) {
       return 3;
     }
     const int qp = decoder->header().quantization_bits;
-    std::printf("%s\n%5s %6s %7s %9s %9s %8s %9s %9s %8s %8s %8s %8s %8s %8s %8s\n", file.c_str(),
-                "frame", "resid", "H0", "zstd sec", "range sec", "saving", "zstd pay", "range pay",
-                "parse z", "parse r", "decode z", "decode r", "lab runs", "lab nbr", "lab dec");
+    std::printf("%s\n%5s %6s %7s %9s %9s %8s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n",
+                file.c_str(), "frame", "resid", "H0", "zstd sec", "range sec", "saving", "zstd pay",
+                "range pay", "parse z", "parse r", "decode z", "decode r", "lab runs", "lab nbr",
+                "lab dec", "lab fld", "fld dec");
     Totals t;
     for (uint32_t i = 1; i < decoder->frame_count(); ++i) {
       if (decoder->frames()[i].type != fmt::FrameType::kPredicted) continue;
@@ -159,14 +163,32 @@ int main(int argc, char** argv) {
       const size_t ln = size_varint.size() + coded.size();
       const double ld =
           best_of(runs, [&] { (void)decode_context_labels(ref->mesh.triangles, patches, coded); });
+      size_t lf = 0;
+      double fd = 0;
+      if (!frame->seeds.empty()) {
+        const std::vector<uint8_t> field = *encode_flood_labels(
+            ref->mesh.triangles, ref->mesh.vertex_count(), frame->labels, frame->seeds);
+        fmt::ByteWriter field_size;
+        field_size.put_varint(field.size());
+        lf = field_size.size() + field.size();
+        std::vector<RegionSeed> seeds;
+        fd = best_of(runs, [&] {
+          (void)decode_flood_labels(field, ref->mesh.triangles, ref->mesh.vertex_count(), patches,
+                                    seeds);
+        });
+        ++t.flooded;
+      }
       std::printf(
           "%5u %6zu %7.0f %9zu %9zu %7.1f%% %9zu %9zu %7.3fms %7.3fms %7.3fms %7.3fms "
-          "%8zu %8zu %6.3fms\n",
+          "%8zu %8zu %6.3fms %8zu %6.3fms\n",
           i, frame->residuals.size(), h0, sz, sr, 100.0 * (1.0 - double(sr) / double(sz)),
-          zstd.size(), range.size(), pz * 1e3, pr * 1e3, dz * 1e3, dr * 1e3, lr, ln, ld * 1e3);
+          zstd.size(), range.size(), pz * 1e3, pr * 1e3, dz * 1e3, dr * 1e3, lr, ln, ld * 1e3, lf,
+          fd * 1e3);
       t.label_runs += lr;
       t.label_neighbours += ln;
       t.label_decode += ld;
+      t.label_flood += lf;
+      t.flood_decode += fd;
       ++t.frames;
       t.residuals += frame->residuals.size();
       t.entropy += h0;
@@ -183,17 +205,18 @@ int main(int argc, char** argv) {
     const double n = double(t.frames);
     std::printf(
         "%5s %6.0f %7.1f %9.1f %9.1f %7.1f%% %9.1f %9.1f %7.3fms %7.3fms %7.3fms "
-        "%7.3fms %8.1f %8.1f %6.3fms\n",
+        "%7.3fms %8.1f %8.1f %6.3fms %8.1f %6.3fms\n",
         "mean", double(t.residuals) / n, t.entropy / n, double(t.zstd_section) / n,
         double(t.range_section) / n,
         100.0 * (1.0 - double(t.range_section) / double(t.zstd_section)),
         double(t.zstd_payload) / n, double(t.range_payload) / n, t.parse_zstd / n * 1e3,
         t.parse_range / n * 1e3, t.decode_zstd / n * 1e3, t.decode_range / n * 1e3,
-        double(t.label_runs) / n, double(t.label_neighbours) / n, t.label_decode / n * 1e3);
+        double(t.label_runs) / n, double(t.label_neighbours) / n, t.label_decode / n * 1e3,
+        double(t.label_flood) / n, t.flood_decode / n * 1e3);
     std::printf(
         "labels over %zu predicted frames: %zu bytes as runs, %zu coded by their "
-        "neighbours\n",
-        t.frames, t.label_runs, t.label_neighbours);
+        "neighbours; %zu frames with seeds, %zu bytes as their flood\n",
+        t.frames, t.label_runs, t.label_neighbours, t.flooded, t.label_flood);
   }
   return 0;
 }

@@ -15,6 +15,7 @@ add_library(mc_codec
   keyframe_codec.cpp
   predicted_frame.cpp
   label_coder.cpp
+  region_flood.cpp
   residual_coder.cpp
   seam_fill.cpp
   seam_strip.cpp

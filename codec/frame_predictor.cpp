@@ -11,13 +11,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <queue>
-#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "base/parallel.h"
 #include "codec/keyframe_codec.h"
+#include "codec/region_flood.h"
 #include "codec/same_connectivity.h"
 #include "codec/seam_fill.h"
 #include "codec/seam_strip.h"
@@ -293,6 +292,9 @@ struct PatchInfo {
   Vec3 translation = Vec3::Zero();
   std::vector<uint32_t> source_triangles;
   std::function<std::optional<Vec3>(uint32_t reference_vertex)> image;
+  // For the regions of a component (component_patches()): the triangle of source_triangles
+  // that a flood over them starts from (codec/region_flood.h); kNone for the matcher's patches.
+  uint32_t seed = kNone;
 };
 
 PatchInfo make_patch_info(const match::MatchedPatch& p) {
@@ -351,12 +353,16 @@ class Planner {
       const PredictorStats& before,
       const std::function<StatusOr<std::optional<PredictedFrame>>()>& again);
   bool tight_fit_ = true;
+  // Per patch, the triangle the decoder's flood starts its label from (codec/region_flood.h);
+  // empty when the patches are the matcher's, whose labels are coded as they are.
+  std::vector<uint32_t> flood_seeds_;
   bool tightened_ = false;  // a plan of the current plan_with() marked vertices tight
   // One plan; `broad`: far places are dropped by far_fraction's broad rule from the first round.
   StatusOr<std::optional<PredictedFrame>> plan_once(bool broad);
   double lowest_over_bound_ = 0;  // of plan_once's failed checks: the lowest Hausdorff (rel.)
   void reset_plan();
   void initial_labels();
+  void flood_relabel();
   bool clean_reuse();  // topology of the reused region; true if it changed
   bool clean_reuse_once();
   bool drop_chords();
@@ -543,6 +549,58 @@ void Planner::initial_labels() {
     for (uint32_t t : p.source_triangles)
       if (t < plan_.labels.size() && plan_.labels[t] == 0) plan_.labels[t] = label;
   }
+  flood_seeds_.clear();
+  const bool seeded = std::all_of(patches_.begin(), patches_.end(),
+                                  [](const PatchInfo& p) { return p.seed != kNone; });
+  if (!seeded) return;
+  for (uint32_t k = 0; k < patches_.size(); ++k) {
+    const uint32_t seed = patches_[k].seed;
+    flood_seeds_.push_back(seed < plan_.labels.size() && plan_.labels[seed] == k + 1 ? seed
+                                                                                     : kNone);
+  }
+}
+
+// The labels as the decoder's flood gives them back (codec/region_flood.h), so that they cost a
+// seed a region instead of their borders: from each patch's seed, and from a seed of its own for
+// every piece of the reuse that no seed reaches (with the label it had). A patch
+// whose seed left the reuse starts from its triangle nearest the old seed. Which triangles are
+// reused does not change; a triangle may change patch near places where the reuse was dropped.
+void Planner::flood_relabel() {
+  if (flood_seeds_.empty()) return;
+  std::vector<uint32_t>& labels = plan_.labels;
+  std::vector<uint8_t> reused(labels.size());
+  for (size_t f = 0; f < labels.size(); ++f) reused[f] = labels[f] != 0;
+  for (uint32_t k = 0; k < flood_seeds_.size(); ++k) {
+    uint32_t& seed = flood_seeds_[k];
+    if (seed == kNone || labels[seed] == k + 1) continue;
+    const Vec3 at = R_.positions[R_.triangles[seed][0]];
+    seed = kNone;
+    double best = std::numeric_limits<double>::infinity();
+    for (uint32_t f = 0; f < labels.size(); ++f) {
+      if (labels[f] != k + 1) continue;
+      const double d = (R_.positions[R_.triangles[f][0]] - at).squaredNorm();
+      if (d < best) best = d, seed = f;
+    }
+  }
+  std::vector<RegionSeed> seeds;
+  for (uint32_t k = 0; k < flood_seeds_.size(); ++k)
+    if (flood_seeds_[k] != kNone) seeds.push_back({flood_seeds_[k], k + 1});
+  auto by_triangle = [](const RegionSeed& a, const RegionSeed& b) {
+    return a.triangle < b.triangle;
+  };
+  std::sort(seeds.begin(), seeds.end(), by_triangle);
+  std::vector<uint32_t> flooded;
+  for (;;) {
+    size_t unreached = 0;
+    flooded = flood_labels(R_.triangles, R_.vertex_count(), reused, seeds, &unreached);
+    if (unreached == 0) break;
+    uint32_t f = 0;
+    while (!reused[f] || flooded[f] != 0) ++f;
+    const RegionSeed extra{f, labels[f]};
+    seeds.insert(std::upper_bound(seeds.begin(), seeds.end(), extra, by_triangle), extra);
+  }
+  labels = std::move(flooded);
+  plan_.seeds = std::move(seeds);
 }
 
 bool Planner::clean_reuse() {
@@ -647,6 +705,7 @@ bool Planner::drop_chords() {
 // the tolerance, and triangles that fold, leave the reuse.
 Status Planner::place_vertices(bool* changed) {
   *changed = false;
+  flood_relabel();
   layout_ = reuse_layout(ref_.mesh, plan_.labels);
   const size_t n = layout_.vertices.size();
   std::vector<RigidMotion> motions;
@@ -1717,21 +1776,29 @@ void Planner::drop_far(std::span<const uint32_t> canonical) {
   far_drops_.insert(far_drops_.end(), now.begin(), now.end());
 }
 
-// Splits triangles (one component, ascending) into regions of about `target` triangles:
-// farthest-point seeds, then each vertex to its geodesically nearest seed (multi-source
-// Dijkstra over the edges), each triangle to the region of most of its corners (of its corners'
-// smallest region where all three differ). The labels pay for every triangle along a border, and
-// a triangle by its first corner made the borders ragged: on blobs48 the labels were 24.9 KB
-// against 21.4 KB (spec/MATCHING.md "Regions that agree at their borders").
-std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::Adjacency& nb,
-                                                 std::span<const uint32_t> tris, uint32_t target) {
+// A region of a component and the triangle its flood starts from.
+struct Region {
+  std::vector<uint32_t> triangles;  // ascending
+  uint32_t seed = 0;
+};
+
+// Splits triangles (one component, ascending) into regions of about `target` triangles, cut as
+// the decoder cuts them again (codec/region_flood.h): farthest-point seed vertices, each
+// seed's first triangle of the component, and a flood from those triangles (in ascending
+// order) over the component's triangles, which reaches all of them (they share vertices). (Before
+// the flood, each vertex went to its geodesically nearest seed by a multi-source Dijkstra and each
+// triangle to the region of most of its corners, which the decoder could not cut as cheaply:
+// spec/MATCHING.md "Regions the decoder cuts".)
+std::vector<Region> split_regions(const Surface& s, std::span<const uint32_t> tris,
+                                  uint32_t target) {
   const size_t count = std::max<size_t>(1, (tris.size() + target / 2) / target);
   std::vector<uint32_t> vertices;
   for (uint32_t f : tris)
     vertices.insert(vertices.end(), s.triangles[f].begin(), s.triangles[f].end());
   std::sort(vertices.begin(), vertices.end());
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-  if (count < 2 || vertices.empty()) return {std::vector<uint32_t>(tris.begin(), tris.end())};
+  if (count < 2 || vertices.empty())
+    return {Region{std::vector<uint32_t>(tris.begin(), tris.end()), tris.empty() ? 0 : tris[0]}};
   std::vector<double> nearest(s.vertex_count());  // squared distance to the closest seed
   std::vector<uint32_t> seeds{vertices[0]};
   for (uint32_t v : vertices) nearest[v] = (s.positions[v] - s.positions[seeds[0]]).squaredNorm();
@@ -1743,25 +1810,26 @@ std::vector<std::vector<uint32_t>> split_regions(const Surface& s, const match::
     for (uint32_t v : vertices)
       nearest[v] = std::min(nearest[v], (s.positions[v] - s.positions[far]).squaredNorm());
   }
-  std::vector<uint32_t> region(s.vertex_count(), kNone);  // settled vertex -> its seed
-  using Item = std::tuple<double, uint32_t, uint32_t>;    // distance, vertex, region
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (uint32_t r = 0; r < seeds.size(); ++r) queue.emplace(0.0, seeds[r], r);
-  while (!queue.empty()) {
-    const auto [d, v, r] = queue.top();
-    queue.pop();
-    if (region[v] != kNone) continue;
-    region[v] = r;
-    for (uint32_t w : nb.of(v))
-      if (region[w] == kNone) queue.emplace(d + (s.positions[w] - s.positions[v]).norm(), w, r);
-  }
-  std::vector<std::vector<uint32_t>> regions(seeds.size());
+  std::vector<uint32_t> first(s.vertex_count(), kNone);  // a vertex's first triangle
+  std::vector<uint8_t> in(s.triangle_count(), 0);
   for (uint32_t f : tris) {
-    const uint32_t a = region[s.triangles[f][0]], b = region[s.triangles[f][1]],
-                   c = region[s.triangles[f][2]];
-    regions[b == c ? b : (a == b || a == c) ? a : std::min({a, b, c})].push_back(f);
+    in[f] = 1;
+    for (uint32_t v : s.triangles[f]) first[v] = std::min(first[v], f);
   }
-  std::erase_if(regions, [](const std::vector<uint32_t>& r) { return r.empty(); });
+  std::vector<RegionSeed> flood_seeds;
+  for (uint32_t j = 0; j < seeds.size(); ++j) {
+    const bool taken =
+        std::any_of(flood_seeds.begin(), flood_seeds.end(),
+                    [&](const RegionSeed& x) { return x.triangle == first[seeds[j]]; });
+    if (!taken) flood_seeds.push_back({first[seeds[j]], j + 1});
+  }
+  std::sort(flood_seeds.begin(), flood_seeds.end(),
+            [](const RegionSeed& a, const RegionSeed& b) { return a.triangle < b.triangle; });
+  const std::vector<uint32_t> labels = flood_labels(s.triangles, s.vertex_count(), in, flood_seeds);
+  std::vector<Region> regions(seeds.size());
+  for (uint32_t f : tris) regions[labels[f] - 1].triangles.push_back(f);
+  for (uint32_t j = 0; j < seeds.size(); ++j) regions[j].seed = first[seeds[j]];
+  std::erase_if(regions, [](const Region& r) { return r.triangles.empty(); });
   return regions;
 }
 
@@ -1861,13 +1929,13 @@ std::vector<PatchInfo> Planner::component_patches() const {
   match::UnionFind uf = vertex_connected({});
   std::map<uint32_t, std::vector<uint32_t>> components;  // root -> triangles, ascending
   for (uint32_t f = 0; f < R_.triangle_count(); ++f) components[uf.find(f)].push_back(f);
-  const match::Adjacency nb = match::vertex_neighbours(R_);
   std::vector<PatchInfo> out;
-  auto add = [&](std::vector<uint32_t> tris, const match::RigidTransform& m) {
+  auto add = [&](std::vector<uint32_t> tris, uint32_t seed, const match::RigidTransform& m) {
     PatchInfo info;
     info.rotation = m.rotation;
     info.translation = m.translation;
     info.source_triangles = std::move(tris);
+    info.seed = seed;
     info.image = [this, m](uint32_t v) -> std::optional<Vec3> {
       const Vec3 moved = m.apply(R_.positions[v]);
       const auto hit = t_finder_->closest(moved);
@@ -1885,15 +1953,18 @@ std::vector<PatchInfo> Planner::component_patches() const {
         match::icp_align(match::local_patch(R_, tris).mesh, T_, match::RigidTransform(), icp);
     if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
     if (fit->rms <= tol_ || tris.size() < 2 * kRegionTriangles) {
-      add(std::move(tris), fit->transform);
+      const uint32_t seed = tris[0];
+      add(std::move(tris), seed, fit->transform);
       continue;
     }
     match::IcpOptions local = icp;
     local.point_weight = 0.1;
-    std::vector<std::vector<uint32_t>> regions = split_regions(R_, nb, tris, kRegionTriangles);
+    std::vector<Region> regions = split_regions(R_, tris, kRegionTriangles);
+    std::vector<std::vector<uint32_t>> parts;
+    for (Region& r : regions) parts.push_back(std::move(r.triangles));
     const std::vector<match::RigidTransform> motions =
-        agreeing_region_motions(R_, normals_, T_, regions, fit->transform, local);
-    for (size_t r = 0; r < regions.size(); ++r) add(std::move(regions[r]), motions[r]);
+        agreeing_region_motions(R_, normals_, T_, parts, fit->transform, local);
+    for (size_t r = 0; r < parts.size(); ++r) add(std::move(parts[r]), regions[r].seed, motions[r]);
   }
   return out;
 }

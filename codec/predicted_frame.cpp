@@ -5,10 +5,12 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "codec/keyframe_codec.h"
 #include "codec/label_coder.h"
+#include "codec/region_flood.h"
 #include "codec/residual_coder.h"
 #include "codec/seam_fill.h"
 #include "codec/seam_strip.h"
@@ -27,18 +29,22 @@ constexpr int kZstdLevel = 19;
 // 1.4): the seam fill is derived by the decoder (codec/seam_fill.h), not coded in the
 // remainder. Bit 3 (since 1.5): a Strip field before the remainder (codec/seam_strip.h). Bit 4
 // (since 1.6): the labels are range-coded by their neighbours (codec/label_coder.h) instead of
-// zstd-compressed runs. Bits 5-7 are reserved.
+// zstd-compressed runs. Bit 5 (since 1.7): the labels are which triangles are reused and the
+// seeds of a flood over them (codec/region_flood.h). Bits 6-7 are reserved.
 constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
 constexpr uint8_t kFlagPositionWelds = 0x02;
 constexpr uint8_t kFlagDerivedFill = 0x04;
 constexpr uint8_t kFlagCodedStrip = 0x08;
 constexpr uint8_t kFlagContextLabels = 0x10;
+constexpr uint8_t kFlagFloodLabels = 0x20;
 // Labels are coded by their neighbours (codec/label_coder.h) only where that saves at least a
 // byte per this many reference triangles: decoding them costs 11-18 ns a triangle here
 // (tvmc-collision, 5.9k triangles a frame: 64-106 us, `bench_residuals` column "lab dec",
 // against about 500 us for a whole predicted frame), worth it for a frame of many patches
 // (tvmc-collision: 270-430 bytes saved a frame, 1 byte per 15-30 triangles), not for one or two
-// (3-100 bytes).
+// (3-100 bytes). Labels by a flood (codec/region_flood.h) go by the same rule against the form
+// otherwise written: the mask and the flood cost 190-260 us a tvmc-collision frame where the
+// neighbour coding costs 40-150 (`bench_residuals` columns "fld dec" and "lab dec").
 constexpr size_t kTrianglesPerSavedLabelByte = 32;
 
 // The flag bits a decoder of format 1.`minor` knows.
@@ -49,6 +55,7 @@ uint8_t known_flags(uint16_t minor) {
   if (minor >= kMinorDerivedFill) known |= kFlagDerivedFill;
   if (minor >= kMinorCodedStrip) known |= kFlagCodedStrip;
   if (minor >= kMinorContextLabels) known |= kFlagContextLabels;
+  if (minor >= kMinorFloodLabels) known |= kFlagFloodLabels;
   return known;
 }
 
@@ -433,7 +440,8 @@ Status check_payload_flags(uint8_t flags, uint16_t stream_minor, uint16_t decode
         {kFlagPositionWelds, "position welds", kMinorPositionWelds},
         {kFlagDerivedFill, "a derived fill", kMinorDerivedFill},
         {kFlagCodedStrip, "a coded strip", kMinorCodedStrip},
-        {kFlagContextLabels, "context-coded labels", kMinorContextLabels}};
+        {kFlagContextLabels, "context-coded labels", kMinorContextLabels},
+        {kFlagFloodLabels, "labels by a flood", kMinorFloodLabels}};
     for (const Bit& b : kBits)
       if ((flags & ~allowed & b.flag) != 0)
         return corrupt_stream(std::string("predicted frame: ") + b.what + " in a format 1." +
@@ -852,6 +860,7 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
 
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
   const uint8_t flags = payload.empty() ? 0 : payload[0];
+  if ((flags & kFlagFloodLabels) != 0) return kMinorFloodLabels;
   if ((flags & kFlagContextLabels) != 0) return kMinorContextLabels;
   if ((flags & kFlagCodedStrip) != 0) return kMinorCodedStrip;
   if ((flags & kFlagDerivedFill) != 0) return kMinorDerivedFill;
@@ -893,10 +902,11 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
   fmt::ByteWriter w;
   const bool range = coding == ResidualCoding::kRange;
   // The labels: zstd runs (format 1.1) or, in a range-coded payload where that saves enough,
-  // coded by their neighbours (format 1.6).
+  // coded by their neighbours (format 1.6); or the frame's seeds and which triangles are
+  // reused (format 1.7) where the seeds' flood gives back the labels and that is smaller.
   fmt::ByteWriter label_field;
   MC_RETURN_IF_ERROR(put_section(label_field, encode_labels(frame.labels)));
-  bool context_labels = false;
+  bool context_labels = false, flooded = false;
   if (range && label_coding == LabelCoding::kSmallest) {
     const std::vector<uint8_t> coded =
         encode_context_labels(reference.triangles, frame.labels, uint32_t(frame.patches.size()));
@@ -909,12 +919,30 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
       label_field = std::move(field);
       context_labels = true;
     }
+    std::optional<std::vector<uint8_t>> flood;
+    if (!frame.seeds.empty())
+      flood = encode_flood_labels(reference.triangles, reference.vertex_count(), frame.labels,
+                                  frame.seeds);
+    if (flood) {
+      fmt::ByteWriter by_flood;
+      by_flood.put_varint(flood->size());
+      by_flood.put_bytes(*flood);
+      // The same rule as the neighbour coding's (kTrianglesPerSavedLabelByte).
+      const size_t flood_saved = label_field.bytes().size() -
+                                 std::min(label_field.bytes().size(), by_flood.bytes().size());
+      if (flood_saved * kTrianglesPerSavedLabelByte >= reference.triangle_count() &&
+          flood_saved > 0) {
+        label_field = std::move(by_flood);
+        context_labels = false;
+        flooded = true;
+      }
+    }
   }
   w.put_u8(uint8_t((range ? kFlagRangeCodedResiduals : 0) |
                    (frame.weld_radius != 0 ? kFlagPositionWelds : 0) |
                    (frame.derived_fill ? kFlagDerivedFill : 0) |
                    (frame.strip_triangles != 0 ? kFlagCodedStrip : 0) |
-                   (context_labels ? kFlagContextLabels : 0)));
+                   (context_labels ? kFlagContextLabels : 0) | (flooded ? kFlagFloodLabels : 0)));
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
@@ -1011,13 +1039,21 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
     if (rx * rx + ry * ry + rz * rz > (int64_t(1) << (2 * kRotationBits)))
       return corrupt_stream("predicted frame: rotation is not a unit quaternion");
   }
-  if ((flags & kFlagContextLabels) != 0) {
+  if ((flags & kFlagContextLabels) != 0 && (flags & kFlagFloodLabels) != 0)
+    return corrupt_stream("predicted frame: labels both by their neighbours and by a flood");
+  if ((flags & (kFlagContextLabels | kFlagFloodLabels)) != 0) {
     MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
     if (size > r.remaining())
       return corrupt_stream("predicted frame: labels section runs past the payload");
     MC_ASSIGN_OR_RETURN(auto coded, r.read_bytes(size));
-    MC_ASSIGN_OR_RETURN(frame.labels,
-                        decode_context_labels(reference.triangles, uint32_t(patches), coded));
+    if ((flags & kFlagFloodLabels) != 0) {
+      MC_ASSIGN_OR_RETURN(frame.labels,
+                          decode_flood_labels(coded, reference.triangles, reference.vertex_count(),
+                                              uint32_t(patches), frame.seeds));
+    } else {
+      MC_ASSIGN_OR_RETURN(frame.labels,
+                          decode_context_labels(reference.triangles, uint32_t(patches), coded));
+    }
   } else {
     // Labels: at most 2 varints of 10 bytes per triangle.
     MC_ASSIGN_OR_RETURN(auto label_bytes, read_section(r, 20 * uint64_t(triangles) + 20, "labels"));

@@ -1,4 +1,4 @@
-// Predicted frames (formats 1.1 to 1.6, spec/FORMAT.md "Predicted frame payload"): a frame
+// Predicted frames (formats 1.1 to 1.7, spec/FORMAT.md "Predicted frame payload"): a frame
 // rebuilt from the decoded frame before it. Reference triangles are reused in patches (each
 // patch a set of reference triangles the matcher mapped bijectively onto the new frame, thesis
 // ch. 4-5); each patch moves rigidly and each of its vertices then moves by a quantized
@@ -11,10 +11,11 @@
 // them by the fill rule (codec/seam_fill.h), and since format 1.5 the remainder triangles that
 // touch the reused region may be coded as a strip of references to decoded vertices
 // (codec/seam_strip.h); since format 1.6 the labels (which patch reuses each reference
-// triangle) may be coded against their neighbours (codec/label_coder.h) instead of as runs.
-// This file is the shared part: the payload's
-// syntax and its decoding process. The residuals are coded as deltas from a prediction, range-coded with
-// contexts since format 1.2 (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads
+// triangle) may be coded against their neighbours (codec/label_coder.h) instead of as runs,
+// and since format 1.7 as which triangles are reused and seeds that the decoder floods over
+// them (codec/region_flood.h). This file is the shared part: the payload's
+// syntax and its decoding process. The residuals are coded as deltas from a prediction, range-coded
+// with contexts since format 1.2 (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads
 // (still decoded). The decoder needs nothing else; the encoder (codec/frame_predictor) fills a
 // PredictedFrame, codes its remainder with encode_welded_remainder() and checks the frame by
 // decoding it with reconstruct_predicted().
@@ -32,6 +33,7 @@
 #include "base/status.h"
 #include "codec/keyframe_codec.h"
 #include "codec/mesh.h"
+#include "codec/region_flood.h"
 #include "format/container.h"
 
 namespace mc {
@@ -100,6 +102,11 @@ struct PredictedFrame {
   // range-coded bytes that hold them. Valid with or without a remainder.
   uint32_t strip_triangles = 0;
   std::vector<uint8_t> strip;
+  // Seeds whose flood over the reused triangles gives back `labels` (payload Flags bit 5,
+  // format 1.7, codec/region_flood.h), ascending by triangle; empty when the labels do not go
+  // by a flood. serialize_predicted_frame() codes the labels this way where it is smaller and
+  // the flood gives back the labels exactly. A parsed payload has the seeds it was coded with.
+  std::vector<RegionSeed> seeds;
 };
 
 // The geometry both sides derive from the reference and the labels.
@@ -148,9 +155,12 @@ inline constexpr uint16_t kMinorDerivedFill = 4;
 inline constexpr uint16_t kMinorCodedStrip = 5;
 // The first format minor version with labels coded by their neighbours (codec/label_coder.h).
 inline constexpr uint16_t kMinorContextLabels = 6;
+// The first format minor version with labels by a flood from seeds (codec/region_flood.h).
+inline constexpr uint16_t kMinorFloodLabels = 7;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 6 when its labels are coded by their neighbours, else 5 when it has a coded strip,
+// frame): 7 when its labels go by a flood from seeds, else 6 when they are coded by their
+// neighbours, else 5 when it has a coded strip,
 // else 4 when its seam fill is derived, else 3 when its remainder is welded by position, else 2
 // when its residuals are range-coded, else 1. The encoder
 // passes it to the container writer, which stamps the stream with the newest minor its frames need.
@@ -228,7 +238,8 @@ enum class LabelCoding : uint8_t {
   kRuns,      // zstd-compressed (label, run) pairs: format 1.1
   kSmallest,  // with kRange residuals, the neighbour coding (format 1.6, Flags bit 4) where it
               // saves a byte per 32 reference triangles or more (its decoding time), else the
-              // runs
+              // runs; and the flood from the frame's seeds (format 1.7, Flags bit 5) where that
+              // gives back the labels and is smaller than the form otherwise taken
 };
 StatusOr<std::vector<uint8_t>> serialize_predicted_frame(
     const PredictedFrame& frame, const Mesh& reference,

@@ -31,10 +31,10 @@ namespace mc::fmt {
 // may skip, trailing fields it may ignore, or meanings for reserved types that an older
 // decoder stops on (kUnsupportedVersion); a newer major is rejected. kFormatMinor is the
 // newest minor this library reads and writes; the writer stamps a stream with the oldest minor
-// that can hold it (1.0 without predicted frames, 1.1 with them, 1.2 to 1.6 when a payload needs
+// that can hold it (1.0 without predicted frames, 1.1 with them, 1.2 to 1.7 when a payload needs
 // it: the codec's range-coded residuals, its remainders welded by position, its derived seam
-// fill, its coded strip, its labels coded by their neighbours).
-inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 6;
+// fill, its coded strip, its labels coded by their neighbours, its labels by a flood).
+inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 7;
 
 enum class FrameType : uint8_t {
   kKeyframe = 0,   // payload is one Draco-encoded mesh

@@ -1,9 +1,9 @@
-// Predicted-frame payload (formats 1.1 to 1.6): syntax round trip with both residual codings
+// Predicted-frame payload (formats 1.1 to 1.7): syntax round trip with both residual codings
 // (zstd varints, range-coded), the decoding process (reused vertices moved and offset,
 // remainder welded, persistent ids), remainders welded by position (format 1.3: the weld rule,
 // the encoder's fallback to the weld attribute, the work cap), labels coded by their neighbours
-// (format 1.6), the Flags byte against the stream's minor version, frozen 1.2 payload bytes,
-// and untrusted input.
+// (format 1.6), labels by a flood from seeds (format 1.7), the Flags byte against the stream's
+// minor version, frozen 1.2 payload bytes, and untrusted input.
 #include "codec/predicted_frame.h"
 
 #include <gtest/gtest.h>
@@ -240,10 +240,165 @@ TEST(PredictedFrame, LabelsCodedByNeighboursWhereTheySaveEnough) {
             kMinorRangeCodedResiduals);
 }
 
+// A sphere (its triangles in a scrambled order) whose triangles away from its top and from its
+// equator are reused (two pieces) by patches whose labels are those of a flood from a seed each
+// (codec/region_flood.h).
+Fixture flood_fixture() {
+  Fixture f;
+  Mesh sphere = test::uv_sphere(1.0f, 30, 40);
+  std::mt19937 rng(3);
+  std::shuffle(sphere.triangles.begin(), sphere.triangles.end(), rng);
+  f.reference = keyframe_state(std::move(sphere));
+  const Mesh& ref = f.reference.mesh;
+  std::vector<uint8_t> reused(ref.triangle_count());
+  for (size_t t = 0; t < ref.triangle_count(); ++t) {
+    const float z = ref.positions[ref.triangles[t][0]][2];
+    reused[t] = z < 0.8f && std::abs(z) > 0.15f;
+  }
+  const uint32_t n = uint32_t(ref.triangle_count());
+  for (uint32_t from = 0; from < n; from += 300) {
+    uint32_t t = from;
+    while (t < n && !reused[t]) ++t;
+    if (t < n && (f.frame.seeds.empty() || f.frame.seeds.back().triangle < t))
+      f.frame.seeds.push_back({t, uint32_t(f.frame.seeds.size() + 1)});
+  }
+  size_t unreached = 1;
+  f.frame.labels =
+      flood_labels(ref.triangles, ref.vertex_count(), reused, f.frame.seeds, &unreached);
+  EXPECT_EQ(unreached, 0u);
+  const double step = residual_step(ref, kQp);
+  const std::array<double, 9> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  f.frame.patches.assign(f.frame.seeds.size(),
+                         *quantize_motion(identity, {0.001, 0, 0}, step, ResidualMode::kNormal));
+  const ReuseLayout layout = reuse_layout(ref, f.frame.labels);
+  for (size_t i = 0; i < layout.vertices.size(); ++i) f.frame.residuals.push_back(int32_t(i % 3));
+  std::vector<uint32_t> weld;
+  const Mesh rem = fixture_remainder(ref, f.frame.labels, nullptr, weld);
+  f.frame.remainder = *encode_labelled_mesh(rem, weld, {kQp, 7});
+  return f;
+}
+
+// `payload` (labels by a flood) with its seeds replaced by `seeds`, the reuse mask kept.
+std::vector<uint8_t> with_seeds(const std::vector<uint8_t>& payload, size_t patches,
+                                std::span<const RegionSeed> seeds) {
+  fmt::ByteReader r(payload);
+  EXPECT_TRUE(r.read_u8().ok() && r.read_varint().ok());
+  for (size_t p = 0; p < patches; ++p) {
+    EXPECT_TRUE(r.read_u8().ok());
+    for (int k = 0; k < 6; ++k) EXPECT_TRUE(r.read_svarint().ok());
+  }
+  const size_t field_at = r.position();
+  const uint64_t size = *r.read_varint();
+  const size_t end = r.position() + size_t(size);
+  const uint64_t count = *r.read_varint();
+  for (uint64_t i = 0; i < 2 * count; ++i) EXPECT_TRUE(r.read_varint().ok());
+  fmt::ByteWriter field;
+  field.put_varint(seeds.size());
+  int64_t last = 0;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    field.put_varint(i == 0 ? seeds[i].triangle : seeds[i].triangle - seeds[i - 1].triangle - 1);
+    field.put_svarint(int64_t(seeds[i].label) - (last + 1));
+    last = seeds[i].label;
+  }
+  field.put_bytes(std::span<const uint8_t>(payload).subspan(r.position(), end - r.position()));
+  fmt::ByteWriter w;
+  w.put_bytes(std::span<const uint8_t>(payload).first(field_at));
+  w.put_varint(field.bytes().size());
+  w.put_bytes(field.bytes());
+  w.put_bytes(std::span<const uint8_t>(payload).subspan(end));
+  return w.take();
+}
+
+// Format 1.7: labels that a flood from the frame's seeds gives back are coded as the seeds
+// and which triangles are reused (Flags bit 5), smaller than the neighbour coding of the same
+// labels; they parse back to the same labels and seeds and decode to the same frame. Seeds
+// that do not give back the labels are not used. Bit 5 is corrupt in a 1.6 stream and with
+// bit 4; a seed on a triangle that is not reused, a seed's label beyond the patches and a
+// reused piece that no seed reaches are corrupt; truncated or flipped payloads fail cleanly.
+TEST(PredictedFrame, LabelsByAFloodWhereTheSeedsGiveThemBack) {
+  const Fixture f = flood_fixture();
+  const Mesh& ref = f.reference.mesh;
+  ASSERT_GE(f.frame.seeds.size(), 4u);
+  PredictedFrame unseeded = f.frame;
+  unseeded.seeds.clear();
+  auto flood = serialize_predicted_frame(f.frame, ref);
+  auto neighbours = serialize_predicted_frame(unseeded, ref);
+  ASSERT_TRUE(flood.ok()) << flood.status().to_string();
+  ASSERT_TRUE(neighbours.ok()) << neighbours.status().to_string();
+  EXPECT_EQ((*flood)[0] & 0x30, 0x20);
+  EXPECT_EQ((*neighbours)[0] & 0x30, 0x10);
+  EXPECT_LT(flood->size() + 50, neighbours->size());
+  EXPECT_EQ(predicted_payload_minor(*flood), kMinorFloodLabels);
+  auto parsed = parse_predicted_frame(*flood, ref, 1u << 20, kMinorFloodLabels);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
+  EXPECT_EQ(parsed->labels, f.frame.labels);
+  EXPECT_EQ(parsed->seeds, f.frame.seeds);
+  EXPECT_EQ(parsed->residuals, f.frame.residuals);
+  auto a = decode_predicted_frame(*flood, f.reference, kQp, 1u << 20, kMinorFloodLabels);
+  auto b = decode_predicted_frame(*neighbours, f.reference, kQp, 1u << 20, kMinorFloodLabels);
+  ASSERT_TRUE(a.ok()) << a.status().to_string();
+  ASSERT_TRUE(b.ok()) << b.status().to_string();
+  EXPECT_EQ(a->mesh.positions, b->mesh.positions);
+  EXPECT_EQ(a->mesh.triangles, b->mesh.triangles);
+
+  PredictedFrame moved = f.frame;  // one triangle to another patch: the flood cannot say so
+  const auto it = std::find(moved.labels.begin(), moved.labels.end(), 2u);
+  ASSERT_NE(it, moved.labels.end());
+  *it = 3;
+  EXPECT_EQ((*serialize_predicted_frame(moved, ref))[0] & 0x20, 0);
+
+  auto old = parse_predicted_frame(*flood, ref, 1u << 20, kMinorContextLabels);
+  EXPECT_EQ(old.status().code(), StatusCode::kCorruptStream) << old.status().to_string();
+  EXPECT_EQ(check_payload_flags((*flood)[0], kMinorFloodLabels, kMinorContextLabels).code(),
+            StatusCode::kUnsupportedVersion);
+  std::vector<uint8_t> both = *flood;
+  both[0] |= 0x10;
+  EXPECT_EQ(parse_predicted_frame(both, ref, 1u << 20).status().code(), StatusCode::kCorruptStream);
+
+  const size_t patches = f.frame.patches.size();
+  EXPECT_EQ(with_seeds(*flood, patches, f.frame.seeds), *flood);  // the helper rewrites alike
+  std::vector<RegionSeed> seeds = f.frame.seeds;
+  const auto idle = std::find(f.frame.labels.begin(), f.frame.labels.end(), 0u);
+  ASSERT_NE(idle, f.frame.labels.end());
+  seeds[0].triangle = uint32_t(idle - f.frame.labels.begin());
+  std::sort(seeds.begin(), seeds.end(),
+            [](const RegionSeed& x, const RegionSeed& y) { return x.triangle < y.triangle; });
+  std::vector<std::vector<uint8_t>> corrupt{with_seeds(*flood, patches, seeds)};
+  seeds = f.frame.seeds;
+  seeds.back().label = uint32_t(patches + 1);
+  corrupt.push_back(with_seeds(*flood, patches, seeds));
+  seeds.clear();  // only the seeds above the equator: the piece below it is not reached
+  for (const RegionSeed& s : f.frame.seeds)
+    if (ref.positions[ref.triangles[s.triangle][0]][2] > 0) seeds.push_back(s);
+  ASSERT_LT(seeds.size(), f.frame.seeds.size());
+  ASSERT_FALSE(seeds.empty());
+  corrupt.push_back(with_seeds(*flood, patches, seeds));
+  for (const std::vector<uint8_t>& bad : corrupt) {
+    auto p = parse_predicted_frame(bad, ref, 1u << 20);
+    EXPECT_EQ(p.status().code(), StatusCode::kCorruptStream) << p.status().to_string();
+  }
+  for (size_t n = 0; n < flood->size(); ++n) {
+    auto cut = decode_predicted_frame(std::span<const uint8_t>(*flood).first(n), f.reference, kQp,
+                                      1u << 20, kMinorFloodLabels);
+    EXPECT_FALSE(cut.ok()) << "prefix " << n;
+  }
+  for (size_t i = 0; i < flood->size(); ++i) {
+    std::vector<uint8_t> bad = *flood;
+    bad[i] ^= 0x5a;
+    auto decoded = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, kMinorFloodLabels);
+    if (!decoded.ok()) {
+      const StatusCode code = decoded.status().code();
+      EXPECT_TRUE(code == StatusCode::kCorruptStream || code == StatusCode::kLimitExceeded)
+          << "byte " << i << ": " << decoded.status().to_string();
+    }
+  }
+}
+
 // Flags: bit 0 (range-coded residuals) is valid from format 1.2 on, bit 1 (position welds)
 // from 1.3 on, bit 2 (derived fill) from 1.4 on, bit 3 (coded strip) from 1.5 on, bit 4
-// (labels coded by their neighbours) from 1.6 on; bits 5-7 are reserved (corrupt) unless the
-// stream is newer than this decoder (unsupported version).
+// (labels coded by their neighbours) from 1.6 on, bit 5 (labels by a flood) from 1.7 on; bits
+// 6-7 are reserved (corrupt) unless the stream is newer than this decoder (unsupported
+// version).
 TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
   const Fixture f = make_fixture();
   const Mesh& ref = f.reference.mesh;
@@ -271,9 +426,9 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
-      if (bit >= 1 && bit <= 4)
-        continue;  // known to this decoder (bits 1, 3 and 4 bring or change a field that then
-                   // misreads: corrupt; bit 2 is a derived fill)
+      if (bit >= 1 && bit <= 5)
+        continue;  // known to this decoder (bits 1, 3, 4 and 5 bring or change a field that
+                   // then misreads: corrupt; bit 2 is a derived fill)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
           << newer.status().to_string();

@@ -11,6 +11,7 @@
 #include "codec/decoder.h"
 #include "codec/frame_predictor.h"
 #include "codec/keyframe_codec.h"
+#include "codec/label_coder.h"
 #include "codec/mesh_io.h"
 #include "corpus/generator.h"
 #include "format/byte_io.h"
@@ -414,6 +415,42 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
     }
     expect_closed_within_bound(p, index);
   }
+}
+
+// Regions the decoder can cut (format 1.7): where a deforming component is reused as ICP
+// regions, the plan's labels are exactly the flood from its seeds over the reused triangles
+// (codec/region_flood.h), so they can be coded as the seeds and the reuse mask, in under 60%
+// of the bytes of their neighbour coding. tvmc-collision frame 26 from a keyframe of 25: a dozen or
+// more regions.
+TEST(Predictor, RegionLabelsAreTheFloodFromThePlansSeeds) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  TvmcPair pair;
+  ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, 26, &pair));
+  const Mesh& ref = pair.reference.mesh;
+  MatcherPredictor predictor;
+  auto plan = predictor.predict(pair.reference, pair.frame, KeyframeSettings(), 0);
+  ASSERT_TRUE(plan.ok()) << plan.status().to_string();
+  ASSERT_TRUE(plan->has_value()) << predictor.last_stats().failure;
+  const PredictedFrame& f = **plan;
+  EXPECT_EQ(predictor.last_stats().source, std::string("components"));
+  ASSERT_GE(f.patches.size(), 10u);
+  ASSERT_GE(f.seeds.size(), f.patches.size() / 2);
+  std::vector<uint8_t> reused(f.labels.size());
+  for (size_t t = 0; t < f.labels.size(); ++t) reused[t] = f.labels[t] != 0;
+  size_t unreached = 1;
+  EXPECT_EQ(flood_labels(ref.triangles, ref.vertex_count(), reused, f.seeds, &unreached), f.labels);
+  EXPECT_EQ(unreached, 0u);
+  const auto flood = encode_flood_labels(ref.triangles, ref.vertex_count(), f.labels, f.seeds);
+  ASSERT_TRUE(flood.has_value());
+  const std::vector<uint8_t> neighbours =
+      encode_context_labels(ref.triangles, f.labels, uint32_t(f.patches.size()));
+  EXPECT_LT(10 * flood->size(), 6 * neighbours.size());  // 162 against 322 bytes here
+  auto bytes = serialize_predicted_frame(f, ref);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().to_string();
+  auto parsed = parse_predicted_frame(*bytes, ref, uint64_t(1) << 28);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
+  EXPECT_EQ(parsed->labels, f.labels);
 }
 
 // A plan whose fold fixes run out does not keep the folds the last fix uncovered: the reuse
