@@ -13,6 +13,19 @@
 
 namespace mc::test {
 
+// The triangles of a w x h grid of quads, two triangles each, rows in order (the order a
+// traversal gives); vertex (x, y) is y * (w + 1) + x.
+inline std::vector<Triangle> quad_grid(uint32_t w, uint32_t h) {
+  std::vector<Triangle> out;
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      const uint32_t a = y * (w + 1) + x, b = a + 1, c = a + w + 1, d = c + 1;
+      out.push_back({a, b, d});
+      out.push_back({a, d, c});
+    }
+  return out;
+}
+
 // Closed UV sphere (genus 0) of `rings` x `segments`, centre c, radius r.
 inline Mesh uv_sphere(float r, int rings, int segments, Vec3f c = {0, 0, 0}) {
   Mesh m;

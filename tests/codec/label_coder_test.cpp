@@ -6,20 +6,10 @@
 
 #include <random>
 
+#include "tests/codec/codec_test_util.h"
+
 namespace mc {
 namespace {
-
-// A w x h grid of quads, two triangles each, rows in order: the order a traversal gives.
-std::vector<Triangle> grid(uint32_t w, uint32_t h) {
-  std::vector<Triangle> out;
-  for (uint32_t y = 0; y < h; ++y)
-    for (uint32_t x = 0; x < w; ++x) {
-      const uint32_t a = y * (w + 1) + x, b = a + 1, c = a + w + 1, d = c + 1;
-      out.push_back({a, b, d});
-      out.push_back({a, d, c});
-    }
-  return out;
-}
 
 // Labels of square patches of `side` quads, label 0 in every `hole`-th patch.
 std::vector<uint32_t> patch_labels(uint32_t w, uint32_t h, uint32_t side, uint32_t hole,
@@ -46,7 +36,7 @@ void expect_round_trip(std::span<const Triangle> t, const std::vector<uint32_t>&
 }
 
 TEST(LabelCoder, PatchesRoundTripInFewerBytesThanTheirRuns) {
-  const std::vector<Triangle> t = grid(120, 80);
+  const std::vector<Triangle> t = test::quad_grid(120, 80);
   uint32_t patches = 0;
   const std::vector<uint32_t> labels = patch_labels(120, 80, 12, 7, &patches);
   ASSERT_GT(patches, 16u);  // more patches than the recent list holds
@@ -61,7 +51,7 @@ TEST(LabelCoder, PatchesRoundTripInFewerBytesThanTheirRuns) {
 
 TEST(LabelCoder, RandomLabelsRoundTrip) {
   std::mt19937 rng(3);
-  const std::vector<Triangle> t = grid(40, 30);
+  const std::vector<Triangle> t = test::quad_grid(40, 30);
   for (uint32_t patches : {0u, 1u, 2u, 15u, 16u, 17u, 300u, 5000u}) {
     std::vector<uint32_t> labels(t.size());
     for (uint32_t& l : labels) l = uint32_t(rng() % (uint64_t(patches) + 1));
@@ -99,7 +89,7 @@ TEST(LabelCoder, NoTriangles) {
 }
 
 TEST(LabelCoder, DamagedBytesFailAsCorrupt) {
-  const std::vector<Triangle> t = grid(30, 20);
+  const std::vector<Triangle> t = test::quad_grid(30, 20);
   uint32_t patches = 0;
   const std::vector<uint32_t> labels = patch_labels(30, 20, 5, 4, &patches);
   const std::vector<uint8_t> bytes = encode_context_labels(t, labels, patches);

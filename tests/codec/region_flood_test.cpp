@@ -10,6 +10,8 @@
 #include <numeric>
 #include <random>
 
+#include "tests/codec/codec_test_util.h"
+
 namespace mc {
 namespace {
 
@@ -17,18 +19,6 @@ namespace {
 std::vector<Triangle> strip(uint32_t n) {
   std::vector<Triangle> out;
   for (uint32_t i = 0; i < n; ++i) out.push_back({i, i + 1, i + 2});
-  return out;
-}
-
-// A w x h grid of quads, two triangles each.
-std::vector<Triangle> grid(uint32_t w, uint32_t h) {
-  std::vector<Triangle> out;
-  for (uint32_t y = 0; y < h; ++y)
-    for (uint32_t x = 0; x < w; ++x) {
-      const uint32_t a = y * (w + 1) + x, b = a + 1, c = a + w + 1, d = c + 1;
-      out.push_back({a, b, d});
-      out.push_back({a, d, c});
-    }
   return out;
 }
 
@@ -83,7 +73,7 @@ TEST(RegionFlood, CrossesAVertexAloneButNotAGap) {
 // shares a corner), whatever order the triangles come in: the flood of a shuffled grid is the
 // shuffled flood.
 TEST(RegionFlood, LabelsFollowTheBreadthFirstDistanceInAnyTriangleOrder) {
-  const std::vector<Triangle> g = grid(20, 12);
+  const std::vector<Triangle> g = test::quad_grid(20, 12);
   const std::vector<uint8_t> all(g.size(), 1);
   const std::vector<RegionSeed> seeds{{5, 1}, {200, 2}, {401, 3}};
   const std::vector<uint32_t> labels = flood_labels(g, 21 * 13, all, seeds);
