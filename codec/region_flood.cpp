@@ -39,7 +39,7 @@ std::vector<uint32_t> flood_labels(std::span<const Triangle> triangles, size_t v
   size_t tail = 0;
   uint32_t* label = labels.data();
   for (const RegionSeed& s : seeds) {
-    if (s.triangle >= n || !reused[s.triangle] || label[s.triangle] != 0) continue;
+    if (s.label == 0 || s.triangle >= n || !reused[s.triangle] || label[s.triangle] != 0) continue;
     label[s.triangle] = s.label;
     queue[tail++] = s.triangle;
   }

@@ -45,9 +45,9 @@ struct RegionSeed {
 // given; a triangle taken from it spreads its label at each of its corners t[0], t[1], t[2]
 // in turn that no earlier triangle has spread at: every reused triangle with that corner not
 // yet labelled takes the label (in ascending order) and joins the queue. A seed on a triangle
-// already labelled (by an earlier seed of the same triangle) is skipped.
-// Corners are vertex indices below `vertices` (a corner at or past it spreads nothing). A seed on a
-// triangle that is not reused, or past the end, starts nothing. `*unreached` (optional) counts
+// already labelled (by an earlier seed of the same triangle) is skipped, and so is a seed of
+// label 0 or on a triangle that is not reused or past the end. Corners are vertex indices
+// below `vertices` (a corner at or past it spreads nothing). `*unreached` (optional) counts
 // the reused triangles left at 0.
 std::vector<uint32_t> flood_labels(std::span<const Triangle> triangles, size_t vertices,
                                    std::span<const uint8_t> reused,

@@ -53,7 +53,9 @@ TEST(RegionFlood, StopsAtTrianglesNotReusedAndCountsWhatNoSeedReaches) {
   EXPECT_EQ(flood_labels(strip(7), 9, reused, std::vector<RegionSeed>{{1, 4}}, &unreached),
             (std::vector<uint32_t>{4, 4, 4, 0, 0, 0, 0}));
   EXPECT_EQ(unreached, 2u);
-  // A seed on a triangle that is not reused, or past the end, starts nothing.
+  // A seed on a triangle that is not reused, past the end, or of label 0 starts nothing.
+  EXPECT_EQ(flood_labels(strip(7), 9, reused, std::vector<RegionSeed>{{0, 0}, {1, 2}}),
+            (std::vector<uint32_t>{2, 2, 2, 0, 0, 0, 0}));
   EXPECT_EQ(flood_labels(strip(7), 9, reused, std::vector<RegionSeed>{{3, 1}, {9, 2}}, &unreached),
             std::vector<uint32_t>(7, 0));
   EXPECT_EQ(unreached, 5u);
