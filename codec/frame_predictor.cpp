@@ -292,8 +292,9 @@ struct PatchInfo {
   Vec3 translation = Vec3::Zero();
   std::vector<uint32_t> source_triangles;
   std::function<std::optional<Vec3>(uint32_t reference_vertex)> image;
-  // For the regions of a component (component_patches()): the triangle of source_triangles
-  // that a flood over them starts from (codec/region_flood.h); kNone for the matcher's patches.
+  // For a component or a region of one (component_patches()): the triangle of
+  // source_triangles that a flood over them starts from (codec/region_flood.h); kNone for the
+  // matcher's patches.
   uint32_t seed = kNone;
 };
 
@@ -568,8 +569,6 @@ void Planner::initial_labels() {
 void Planner::flood_relabel() {
   if (flood_seeds_.empty()) return;
   std::vector<uint32_t>& labels = plan_.labels;
-  std::vector<uint8_t> reused(labels.size());
-  for (size_t f = 0; f < labels.size(); ++f) reused[f] = labels[f] != 0;
   for (uint32_t k = 0; k < flood_seeds_.size(); ++k) {
     uint32_t& seed = flood_seeds_[k];
     if (seed == kNone || labels[seed] == k + 1) continue;
@@ -592,10 +591,10 @@ void Planner::flood_relabel() {
   std::vector<uint32_t> flooded;
   for (;;) {
     size_t unreached = 0;
-    flooded = flood_labels(R_.triangles, R_.vertex_count(), reused, seeds, &unreached);
+    flooded = flood_labels(R_.triangles, R_.vertex_count(), labels, seeds, &unreached);
     if (unreached == 0) break;
     uint32_t f = 0;
-    while (!reused[f] || flooded[f] != 0) ++f;
+    while (labels[f] == 0 || flooded[f] != 0) ++f;
     const RegionSeed extra{f, labels[f]};
     seeds.insert(std::upper_bound(seeds.begin(), seeds.end(), extra, by_triangle), extra);
   }
@@ -1811,7 +1810,7 @@ std::vector<Region> split_regions(const Surface& s, std::span<const uint32_t> tr
       nearest[v] = std::min(nearest[v], (s.positions[v] - s.positions[far]).squaredNorm());
   }
   std::vector<uint32_t> first(s.vertex_count(), kNone);  // a vertex's first triangle
-  std::vector<uint8_t> in(s.triangle_count(), 0);
+  std::vector<uint32_t> in(s.triangle_count(), 0);
   for (uint32_t f : tris) {
     in[f] = 1;
     for (uint32_t v : s.triangles[f]) first[v] = std::min(first[v], f);

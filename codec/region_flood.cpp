@@ -10,7 +10,7 @@
 namespace mc {
 
 std::vector<uint32_t> flood_labels(std::span<const Triangle> triangles, size_t vertices,
-                                   std::span<const uint8_t> reused,
+                                   std::span<const uint32_t> reused,
                                    std::span<const RegionSeed> seeds, size_t* unreached) {
   const size_t n = std::min(triangles.size(), reused.size());
   std::vector<uint32_t> labels(triangles.size(), 0);
@@ -68,17 +68,13 @@ std::optional<std::vector<uint8_t>> encode_flood_labels(std::span<const Triangle
                                                         size_t vertices,
                                                         std::span<const uint32_t> labels,
                                                         std::span<const RegionSeed> seeds) {
-  std::vector<uint8_t> reused(labels.size());
   std::vector<uint32_t> mask(labels.size());
-  for (size_t f = 0; f < labels.size(); ++f) {
-    reused[f] = labels[f] != 0;
-    mask[f] = reused[f];
-  }
+  for (size_t f = 0; f < labels.size(); ++f) mask[f] = labels[f] != 0;
   for (size_t i = 0; i < seeds.size(); ++i)
     if (seeds[i].triangle >= labels.size() || seeds[i].label == 0 ||
         (i > 0 && seeds[i].triangle <= seeds[i - 1].triangle))
       return std::nullopt;
-  if (!std::ranges::equal(flood_labels(triangles, vertices, reused, seeds), labels))
+  if (!std::ranges::equal(flood_labels(triangles, vertices, labels, seeds), labels))
     return std::nullopt;
   fmt::ByteWriter w;
   w.put_varint(seeds.size());
@@ -121,12 +117,11 @@ StatusOr<std::vector<uint32_t>> decode_flood_labels(std::span<const uint8_t> byt
   }
   MC_ASSIGN_OR_RETURN(auto rest, r.read_bytes(r.remaining()));
   MC_ASSIGN_OR_RETURN(const std::vector<uint32_t> mask, decode_context_labels(triangles, 1, rest));
-  std::vector<uint8_t> reused(mask.begin(), mask.end());
   for (const RegionSeed& s : seeds)
-    if (!reused[s.triangle])
+    if (!mask[s.triangle])
       return corrupt_stream("predicted frame: a flood seed on a triangle that is not reused");
   size_t unreached = 0;
-  std::vector<uint32_t> labels = flood_labels(triangles, vertices, reused, seeds, &unreached);
+  std::vector<uint32_t> labels = flood_labels(triangles, vertices, mask, seeds, &unreached);
   if (unreached != 0)
     return corrupt_stream("predicted frame: " + std::to_string(unreached) +
                           " reused triangles that no flood seed reaches");

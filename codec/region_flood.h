@@ -41,16 +41,16 @@ struct RegionSeed {
 };
 
 // The flood: labels[f] for every triangle f with reused[f] != 0 that a seed reaches through
-// corners of reused triangles, 0 elsewhere. The queue starts with the seeds in the order
-// given; a triangle taken from it spreads its label at each of its corners t[0], t[1], t[2]
-// in turn that no earlier triangle has spread at: every reused triangle with that corner not
-// yet labelled takes the label (in ascending order) and joins the queue. A seed on a triangle
-// already labelled (by an earlier seed of the same triangle) is skipped, and so is a seed of
-// label 0 or on a triangle that is not reused or past the end. Corners are vertex indices
-// below `vertices` (a corner at or past it spreads nothing). `*unreached` (optional) counts
+// corners of reused triangles, 0 elsewhere (`reused` may be labels themselves). The queue starts
+// with the seeds in the order given; a triangle taken from it spreads its label at each of its
+// corners t[0], t[1], t[2] in turn that no earlier triangle has spread at: every reused triangle
+// with that corner not yet labelled takes the label (in ascending order) and joins the queue. A
+// seed on a triangle already labelled (by an earlier seed of the same triangle) is skipped, and so
+// is a seed of label 0 or on a triangle that is not reused or past the end. Corners are vertex
+// indices below `vertices` (a corner at or past it spreads nothing). `*unreached` (optional) counts
 // the reused triangles left at 0.
 std::vector<uint32_t> flood_labels(std::span<const Triangle> triangles, size_t vertices,
-                                   std::span<const uint8_t> reused,
+                                   std::span<const uint32_t> reused,
                                    std::span<const RegionSeed> seeds, size_t* unreached = nullptr);
 
 // The Labels field of format 1.7 (spec/FORMAT.md "Flood labels"): the seed count, per seed (in

@@ -107,6 +107,18 @@ std::vector<int32_t> round_trip(const PredictedFrame& frame, const Mesh& referen
   return parsed->residuals;
 }
 
+// Payloads `a` and `b` (in streams of minor `minor_a`, `minor_b`) decode to the same mesh.
+void expect_same_frame(const std::vector<uint8_t>& a, uint16_t minor_a,
+                       const std::vector<uint8_t>& b, uint16_t minor_b,
+                       const DecodedFrame& reference) {
+  auto da = decode_predicted_frame(a, reference, kQp, 1u << 20, minor_a);
+  auto db = decode_predicted_frame(b, reference, kQp, 1u << 20, minor_b);
+  ASSERT_TRUE(da.ok()) << da.status().to_string();
+  ASSERT_TRUE(db.ok()) << db.status().to_string();
+  EXPECT_EQ(da->mesh.positions, db->mesh.positions);
+  EXPECT_EQ(da->mesh.triangles, db->mesh.triangles);
+}
+
 TEST(PredictedFrame, SyntaxRoundTrip) {
   const Fixture f = make_fixture();
   auto bytes = serialize_predicted_frame(f.frame, f.reference.mesh);
@@ -226,12 +238,7 @@ TEST(PredictedFrame, LabelsCodedByNeighboursWhereTheySaveEnough) {
   EXPECT_EQ(parsed->labels, f.frame.labels);
   EXPECT_EQ(parsed->residuals, f.frame.residuals);
   EXPECT_EQ(parsed->remainder, f.frame.remainder);
-  auto a = decode_predicted_frame(*coded, f.reference, kQp, 1u << 20, kMinorContextLabels);
-  auto b = decode_predicted_frame(*runs, f.reference, kQp, 1u << 20, 1);
-  ASSERT_TRUE(a.ok()) << a.status().to_string();
-  ASSERT_TRUE(b.ok()) << b.status().to_string();
-  EXPECT_EQ(a->mesh.positions, b->mesh.positions);
-  EXPECT_EQ(a->mesh.triangles, b->mesh.triangles);
+  expect_same_frame(*coded, kMinorContextLabels, *runs, 1, f.reference);
   auto old = parse_predicted_frame(*coded, ref, 1u << 20, kMinorCodedStrip);
   EXPECT_EQ(old.status().code(), StatusCode::kCorruptStream) << old.status().to_string();
   // The plain fixture's labels are three runs, smaller than their neighbour coding: format 1.2.
@@ -250,7 +257,7 @@ Fixture flood_fixture() {
   std::shuffle(sphere.triangles.begin(), sphere.triangles.end(), rng);
   f.reference = keyframe_state(std::move(sphere));
   const Mesh& ref = f.reference.mesh;
-  std::vector<uint8_t> reused(ref.triangle_count());
+  std::vector<uint32_t> reused(ref.triangle_count());
   for (size_t t = 0; t < ref.triangle_count(); ++t) {
     const float z = ref.positions[ref.triangles[t][0]][2];
     reused[t] = z < 0.8f && std::abs(z) > 0.15f;
@@ -334,12 +341,7 @@ TEST(PredictedFrame, LabelsByAFloodWhereTheSeedsGiveThemBack) {
   EXPECT_EQ(parsed->labels, f.frame.labels);
   EXPECT_EQ(parsed->seeds, f.frame.seeds);
   EXPECT_EQ(parsed->residuals, f.frame.residuals);
-  auto a = decode_predicted_frame(*flood, f.reference, kQp, 1u << 20, kMinorFloodLabels);
-  auto b = decode_predicted_frame(*neighbours, f.reference, kQp, 1u << 20, kMinorFloodLabels);
-  ASSERT_TRUE(a.ok()) << a.status().to_string();
-  ASSERT_TRUE(b.ok()) << b.status().to_string();
-  EXPECT_EQ(a->mesh.positions, b->mesh.positions);
-  EXPECT_EQ(a->mesh.triangles, b->mesh.triangles);
+  expect_same_frame(*flood, kMinorFloodLabels, *neighbours, kMinorFloodLabels, f.reference);
 
   PredictedFrame moved = f.frame;  // one triangle to another patch: the flood cannot say so
   const auto it = std::find(moved.labels.begin(), moved.labels.end(), 2u);

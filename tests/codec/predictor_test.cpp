@@ -436,7 +436,7 @@ TEST(Predictor, RegionLabelsAreTheFloodFromThePlansSeeds) {
   EXPECT_EQ(predictor.last_stats().source, std::string("components"));
   ASSERT_GE(f.patches.size(), 10u);
   ASSERT_GE(f.seeds.size(), f.patches.size() / 2);
-  std::vector<uint8_t> reused(f.labels.size());
+  std::vector<uint32_t> reused(f.labels.size());  // what the decoder knows: the mask
   for (size_t t = 0; t < f.labels.size(); ++t) reused[t] = f.labels[t] != 0;
   size_t unreached = 1;
   EXPECT_EQ(flood_labels(ref.triangles, ref.vertex_count(), reused, f.seeds, &unreached), f.labels);

@@ -23,7 +23,7 @@ std::vector<Triangle> strip(uint32_t n) {
 }
 
 TEST(RegionFlood, SeedsShareAStripAndTiesGoToTheEarlierSeed) {
-  const std::vector<uint8_t> all(7, 1);
+  const std::vector<uint32_t> all(7, 1);
   const std::vector<RegionSeed> seeds{{0, 1}, {6, 2}};
   size_t unreached = 9;
   EXPECT_EQ(flood_labels(strip(7), 9, all, seeds, &unreached),
@@ -31,19 +31,19 @@ TEST(RegionFlood, SeedsShareAStripAndTiesGoToTheEarlierSeed) {
   EXPECT_EQ(unreached, 0u);
   const std::vector<RegionSeed> swapped{{6, 2}, {0, 1}};
   EXPECT_EQ(flood_labels(strip(7), 9, all, swapped), (std::vector<uint32_t>{1, 1, 1, 2, 2, 2, 2}));
-  EXPECT_EQ(flood_labels(strip(6), 8, std::vector<uint8_t>(6, 1),
+  EXPECT_EQ(flood_labels(strip(6), 8, std::vector<uint32_t>(6, 1),
                          std::vector<RegionSeed>{{0, 1}, {5, 2}}),
             (std::vector<uint32_t>{1, 1, 1, 2, 2, 2}));
   // Corners past the vertex count spread nothing: the seed alone.
   EXPECT_EQ(flood_labels(strip(7), 0, all, seeds), (std::vector<uint32_t>{1, 0, 0, 0, 0, 0, 2}));
   // A second seed on a triangle already labelled is skipped.
-  EXPECT_EQ(flood_labels(strip(3), 5, std::vector<uint8_t>(3, 1),
+  EXPECT_EQ(flood_labels(strip(3), 5, std::vector<uint32_t>(3, 1),
                          std::vector<RegionSeed>{{1, 1}, {1, 2}}),
             (std::vector<uint32_t>{1, 1, 1}));
 }
 
 TEST(RegionFlood, StopsAtTrianglesNotReusedAndCountsWhatNoSeedReaches) {
-  std::vector<uint8_t> reused(7, 1);
+  std::vector<uint32_t> reused(7, 1);
   reused[3] = 0;  // triangles 2 and 4 still share vertex 4
   size_t unreached = 9;
   EXPECT_EQ(flood_labels(strip(7), 9, reused, std::vector<RegionSeed>{{1, 4}}, &unreached),
@@ -66,7 +66,7 @@ TEST(RegionFlood, CrossesAVertexAloneButNotAGap) {
   const std::vector<Triangle> t{{0, 1, 2}, {0, 2, 3}, {0, 4, 5}, {0, 5, 6}, {7, 8, 9}};
   size_t unreached = 0;
   EXPECT_EQ(
-      flood_labels(t, 10, std::vector<uint8_t>(5, 1), std::vector<RegionSeed>{{1, 3}}, &unreached),
+      flood_labels(t, 10, std::vector<uint32_t>(5, 1), std::vector<RegionSeed>{{1, 3}}, &unreached),
       (std::vector<uint32_t>{3, 3, 3, 3, 0}));
   EXPECT_EQ(unreached, 1u);
 }
@@ -76,7 +76,7 @@ TEST(RegionFlood, CrossesAVertexAloneButNotAGap) {
 // shuffled flood.
 TEST(RegionFlood, LabelsFollowTheBreadthFirstDistanceInAnyTriangleOrder) {
   const std::vector<Triangle> g = test::quad_grid(20, 12);
-  const std::vector<uint8_t> all(g.size(), 1);
+  const std::vector<uint32_t> all(g.size(), 1);
   const std::vector<RegionSeed> seeds{{5, 1}, {200, 2}, {401, 3}};
   const std::vector<uint32_t> labels = flood_labels(g, 21 * 13, all, seeds);
   // Breadth-first distances from each seed alone.
