@@ -282,6 +282,7 @@ TEST(Predictor, PredictedFramesAboveTheLimitBecomeKeyframes) {
 struct TvmcPrediction {
   DecodedFrame reference;  // the keyframe
   Mesh frame;
+  PredictedFrame plan;
   std::vector<uint8_t> payload;
   DecodedFrame decoded;
   PredictorStats stats;
@@ -330,6 +331,7 @@ void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPredictio
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   out->reference = std::move(pair.reference);
   out->frame = std::move(pair.frame);
+  out->plan = std::move(**plan);
   out->payload = std::move(*bytes);
   out->decoded = std::move(*decoded);
   out->stats = predictor.last_stats();
@@ -420,20 +422,16 @@ TEST(Predictor, SeamTrianglesOffTheSurfaceAreSplit) {
 // Regions the decoder can cut (format 1.7): where a deforming component is reused as ICP
 // regions, the plan's labels are exactly the flood from its seeds over the reused triangles
 // (codec/region_flood.h), so they can be coded as the seeds and the reuse mask, in under 60%
-// of the bytes of their neighbour coding. tvmc-collision frame 26 from a keyframe of 25: a dozen or
-// more regions.
+// of the bytes of their neighbour coding. tvmc-collision frame 26 from a keyframe of 25: ten
+// or more regions.
 TEST(Predictor, RegionLabelsAreTheFloodFromThePlansSeeds) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
-  TvmcPair pair;
-  ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, 26, &pair));
-  const Mesh& ref = pair.reference.mesh;
-  MatcherPredictor predictor;
-  auto plan = predictor.predict(pair.reference, pair.frame, KeyframeSettings(), 0);
-  ASSERT_TRUE(plan.ok()) << plan.status().to_string();
-  ASSERT_TRUE(plan->has_value()) << predictor.last_stats().failure;
-  const PredictedFrame& f = **plan;
-  EXPECT_EQ(predictor.last_stats().source, std::string("components"));
+  TvmcPrediction p;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 26, &p));
+  const Mesh& ref = p.reference.mesh;
+  const PredictedFrame& f = p.plan;
+  EXPECT_EQ(p.stats.source, std::string("components"));
   ASSERT_GE(f.patches.size(), 10u);
   ASSERT_GE(f.seeds.size(), f.patches.size() / 2);
   std::vector<uint32_t> reused(f.labels.size());  // what the decoder knows: the mask
@@ -446,9 +444,7 @@ TEST(Predictor, RegionLabelsAreTheFloodFromThePlansSeeds) {
   const std::vector<uint8_t> neighbours =
       encode_context_labels(ref.triangles, f.labels, uint32_t(f.patches.size()));
   EXPECT_LT(10 * flood->size(), 6 * neighbours.size());  // 162 against 322 bytes here
-  auto bytes = serialize_predicted_frame(f, ref);
-  ASSERT_TRUE(bytes.ok()) << bytes.status().to_string();
-  auto parsed = parse_predicted_frame(*bytes, ref, uint64_t(1) << 28);
+  auto parsed = parse_predicted_frame(p.payload, ref, uint64_t(1) << 28);
   ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
   EXPECT_EQ(parsed->labels, f.labels);
 }
