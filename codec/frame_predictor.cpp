@@ -23,6 +23,7 @@
 #include "codec/seam_zipper.h"
 #include "matcher/closest_point.h"
 #include "matcher/icp.h"
+#include "matcher/nonrigid_fit.h"
 #include "matcher/patch_extract.h"
 #include "matcher/point_kd_tree.h"
 #include "matcher/surface_distance.h"
@@ -298,6 +299,13 @@ struct PatchInfo {
   uint32_t seed = kNone;
 };
 
+// A deforming component's non-rigid fit (match::nonrigid_fit): per reference vertex its local
+// index (kNone outside the component), per local vertex the fitted position and normal.
+struct DeformedImages {
+  std::vector<uint32_t> to_local;
+  std::vector<Vec3> positions, normals;
+};
+
 PatchInfo make_patch_info(const match::MatchedPatch& p) {
   PatchInfo info;
   info.rotation = p.rotation;
@@ -339,7 +347,13 @@ class Planner {
 
  private:
   Status prepare();
-  std::vector<PatchInfo> component_patches() const;
+  // Whole components aligned by ICP (split into regions where one motion does not fit); with
+  // `deformed`, the vertices of the components one motion does not fit land where their
+  // non-rigid fit puts them. *deforming: whether there is such a component.
+  std::vector<PatchInfo> component_patches(bool deformed, bool* deforming = nullptr) const;
+  std::shared_ptr<const DeformedImages> fit_deformation(
+      std::span<const uint32_t> tris, std::span<const std::vector<uint32_t>> parts,
+      std::span<const match::RigidTransform> motions) const;
   // Reference triangles connected through shared vertices, among those with a nonzero label
   // (all of them when `labels` is empty).
   match::UnionFind vertex_connected(std::span<const uint32_t> labels) const;
@@ -418,7 +432,9 @@ class Planner {
   const Mesh& frame_;
   const KeyframeSettings& settings_;
   const PredictorOptions& options_;
-  const uint64_t useful_below_;  // payloads this large are not used (0: no limit)
+  // Payloads this large are not used (0: no limit): the encoder's bound, lowered to the best
+  // candidate's size once there is one (run()).
+  uint64_t useful_below_;
   PredictorStats& stats_;
 
   Surface R_, T_;
@@ -487,7 +503,7 @@ constexpr const char* kOverBound = "decoded Hausdorff distance above --max-error
 // costs tvmc-collision frame 42, whose plan ends at 0.82x the keyframe after 26 rounds.)
 constexpr const char* kNotSmaller =
     "the remainder alone grew as large as a predicted frame may be (--predicted-limit x the "
-    "keyframe)";
+    "keyframe, or the smaller plan of a source tried before)";
 // A plan's measured Hausdorff distance must stay under this fraction of the bound: the measure
 // is still a sample. Session 10 took 0.97, as the grids alone underestimated by up to 4%; with
 // the climb to the peaks (measure_triangle()) 0.99 keeps every frame of tvmc-collision, static30
@@ -834,17 +850,22 @@ Status Planner::place_vertices(bool* changed) {
 // surfaces are more than 0.6 x the bound apart; the others keep offset zero. A patch with a
 // nonzero offset is then coded along normals. Offsets that would take a vertex beyond the bound
 // (twice the tolerance) from the new surface are not taken. The fitted offsets are then quantized
-// with the slack the rows leave (toward_prediction below).
+// with the slack the rows leave (toward_prediction below). The vertices of a vector-coded patch
+// are fitted alike, each from its image along the new frame's normal there, and a fitted one's
+// vector is quantized again (rounded) with its offset added; until session 20 they stayed at
+// their images, and the other tessellation's vertices between them were left to the remainder
+// (spec/MATCHING.md "Non-rigid images": tvmc-collision 118,454 -> 114,010 bytes).
 Status Planner::fit_offsets(int iterations) {
   const size_t n = layout_.vertices.size();
   if (n == 0 || iterations <= 0) return Status();
   std::vector<RigidMotion> motions;
   for (const PatchMotion& p : plan_.patches) motions.push_back(dequantize_motion(p, step_));
   // Current placement (place_vertices()): the rigid motion, offsets 0 along the moved normal;
-  // vector-coded vertices fixed at their images.
-  std::vector<Vec3> moved(n), dir(n);
+  // vector-coded vertices at their images, offsets 0 along the new frame's normal there.
+  std::vector<Vec3> moved(n), dir(n), rigid(n);
   std::vector<double> offset(n, 0.0);
   std::vector<uint8_t> vector_coded(n, 0);
+  std::vector<size_t> first_residual(n, 0);  // of a vector-coded vertex, in plan_.residuals
   {
     size_t at = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -855,9 +876,12 @@ Status Planner::fit_offsets(int iterations) {
                             double(ref_.mesh.positions[v][2])}));
       dir[i] = to_eigen(m.rotate(normals_[v]));
       const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
+      rigid[i] = moved[i];
+      first_residual[i] = at;
       if (mode == ResidualMode::kVector) {
         vector_coded[i] = 1;
         for (int a = 0; a < 3; ++a) moved[i][a] += double(plan_.residuals[at + size_t(a)]) * step_;
+        dir[i] = T_.triangle_cross(t_finder_->closest(moved[i]).triangle).normalized();
       }
       at += size_t(residual_count(mode));
     }
@@ -901,11 +925,9 @@ Status Planner::fit_offsets(int iterations) {
       t_points.push_back((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
     }
     std::vector<Vec3> a_points;
-    for (uint32_t i = 0; i < n; ++i)
-      if (!vector_coded[i]) a_points.push_back(A.positions[i]);
+    for (uint32_t i = 0; i < n; ++i) a_points.push_back(A.positions[i]);
     for (uint32_t f = 0; f < A.triangle_count(); ++f) {
       const match::Tri& t = A.triangles[f];
-      if (vector_coded[t[0]] || vector_coded[t[1]] || vector_coded[t[2]]) continue;
       a_points.push_back((A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0);
     }
     const int threads = thread_count(options_.match.threads);
@@ -928,7 +950,6 @@ Status Planner::fit_offsets(int iterations) {
     for (size_t k = 0; k < t_points.size(); ++k) against_reused(t_points[k], t_hits[k]);
     size_t next_hit = 0;
     for (uint32_t i = 0; i < n; ++i) {
-      if (vector_coded[i]) continue;
       const auto& hit = a_hits[next_hit++];
       const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
       Row row{{i, i, i}, {dir[i].dot(nt), 0.0, 0.0}, (hit.point - A.positions[i]).dot(nt)};
@@ -937,7 +958,6 @@ Status Planner::fit_offsets(int iterations) {
     }
     for (uint32_t f = 0; f < A.triangle_count(); ++f) {
       const match::Tri& t = A.triangles[f];
-      if (vector_coded[t[0]] || vector_coded[t[1]] || vector_coded[t[2]]) continue;
       const Vec3& c = a_points[next_hit];
       const auto& hit = a_hits[next_hit++];
       const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
@@ -950,14 +970,12 @@ Status Planner::fit_offsets(int iterations) {
     for (int ring = 0; ring < 2; ++ring) {
       std::vector<uint32_t> next;
       for (uint32_t h : hot) {
-        if (vector_coded[h]) continue;
         free[h] = 1;
         for (uint32_t w : a_nb.of(h)) next.push_back(w);
       }
       hot = std::move(next);
     }
-    for (uint32_t h : hot)
-      if (!vector_coded[h]) free[h] = 1;
+    for (uint32_t h : hot) free[h] = 1;
     std::vector<uint32_t> unknown(n, kNone);
     uint32_t m = 0;
     for (size_t i = 0; i < n; ++i)
@@ -1018,12 +1036,27 @@ Status Planner::fit_offsets(int iterations) {
         double& sv = slack[row.v[size_t(a)]];
         sv = std::min(sv, (budget - std::abs(row.r)) / step_);
       }
-  // Quantize; a vertex stays at the rigid motion where its offset would leave the bound.
+  // Quantize; a vertex stays at the rigid motion (a vector-coded one at its image) where its
+  // offset would leave the bound.
   std::vector<int32_t> q(n, 0);
   std::vector<uint8_t> any(plan_.patches.size(), 0);
   {
     Hint last;
     for (size_t i = 0; i < n; ++i) {
+      if (vector_coded[i] && free[i]) {
+        const size_t first = first_residual[i];
+        std::array<int32_t, 3> qv;
+        Vec3d p;
+        for (int a = 0; a < 3; ++a) {
+          const double want = moved[i][a] + offset[i] * dir[i][a] - rigid[i][a];
+          qv[size_t(a)] = int32_t(std::clamp(std::lround(want / step_), -(1l << 30), 1l << 30));
+          p[size_t(a)] = rigid[i][a] + double(qv[size_t(a)]) * step_;
+        }
+        if (closest_from(*t_finder_, as_float(p), kCoverFactor * tol_, last).distance <=
+            kCoverFactor * tol_)
+          for (int a = 0; a < 3; ++a) plan_.residuals[first + size_t(a)] = qv[size_t(a)];
+        continue;
+      }
       if (vector_coded[i] || !free[i]) continue;
       const int32_t qi = int32_t(std::clamp(std::lround(offset[i] / step_), -(1l << 30), 1l << 30));
       Vec3d p;
@@ -1924,26 +1957,69 @@ std::vector<match::RigidTransform> agreeing_region_motions(
 // border vertices, so again no seam between them.
 constexpr uint32_t kRegionTriangles = 300;
 
-std::vector<PatchInfo> Planner::component_patches() const {
+std::shared_ptr<const DeformedImages> Planner::fit_deformation(
+    std::span<const uint32_t> tris, std::span<const std::vector<uint32_t>> parts,
+    std::span<const match::RigidTransform> motions) const {
+  const match::Patch local = match::local_patch(R_, tris);
+  auto images = std::make_shared<DeformedImages>();
+  images->to_local.assign(R_.vertex_count(), kNone);
+  for (uint32_t l = 0; l < local.vertex_ids.size(); ++l) images->to_local[local.vertex_ids[l]] = l;
+  std::vector<Vec3> start(local.vertex_ids.size(), Vec3::Zero());
+  std::vector<uint32_t> count(local.vertex_ids.size(), 0);
+  std::vector<uint32_t> last(local.vertex_ids.size(), kNone);  // the last part that moved it
+  for (uint32_t r = 0; r < parts.size(); ++r)
+    for (uint32_t f : parts[r])
+      for (uint32_t v : R_.triangles[f]) {
+        const uint32_t l = images->to_local[v];
+        if (last[l] == r) continue;
+        last[l] = r;
+        start[l] += motions[r].apply(R_.positions[v]);
+        ++count[l];
+      }
+  for (size_t l = 0; l < start.size(); ++l)
+    if (count[l]) start[l] /= double(count[l]);
+  match::Surface fitted = local.mesh;
+  fitted.positions = match::nonrigid_fit(local.mesh, start, T_, *t_finder_);
+  images->normals = match::vertex_normals(fitted);
+  images->positions = std::move(fitted.positions);
+  return images;
+}
+
+std::vector<PatchInfo> Planner::component_patches(bool deformed, bool* deforming) const {
   match::UnionFind uf = vertex_connected({});
   std::map<uint32_t, std::vector<uint32_t>> components;  // root -> triangles, ascending
   for (uint32_t f = 0; f < R_.triangle_count(); ++f) components[uf.find(f)].push_back(f);
   std::vector<PatchInfo> out;
-  auto add = [&](std::vector<uint32_t> tris, uint32_t seed, const match::RigidTransform& m) {
+  // A patch moved by m; its vertices land at the closest points of the new frame to where m
+  // (or, given `images`, the component's non-rigid fit) puts them, unless the surface there
+  // faces the other way.
+  auto add = [&](std::vector<uint32_t> tris, uint32_t seed, const match::RigidTransform& m,
+                 std::shared_ptr<const DeformedImages> images) {
     PatchInfo info;
     info.rotation = m.rotation;
     info.translation = m.translation;
     info.source_triangles = std::move(tris);
     info.seed = seed;
-    info.image = [this, m](uint32_t v) -> std::optional<Vec3> {
-      const Vec3 moved = m.apply(R_.positions[v]);
-      const auto hit = t_finder_->closest(moved);
-      if (!(T_.triangle_cross(hit.triangle).dot(m.rotation * to_eigen(normals_[v])) > 0))
-        return std::nullopt;
-      return hit.point;
-    };
+    if (images) {
+      info.image = [this, images](uint32_t v) -> std::optional<Vec3> {
+        const uint32_t l = images->to_local[v];
+        if (l == kNone) return std::nullopt;
+        const auto hit = t_finder_->closest(images->positions[l]);
+        if (!(T_.triangle_cross(hit.triangle).dot(images->normals[l]) > 0)) return std::nullopt;
+        return hit.point;
+      };
+    } else {
+      info.image = [this, m](uint32_t v) -> std::optional<Vec3> {
+        const Vec3 moved = m.apply(R_.positions[v]);
+        const auto hit = t_finder_->closest(moved);
+        if (!(T_.triangle_cross(hit.triangle).dot(m.rotation * to_eigen(normals_[v])) > 0))
+          return std::nullopt;
+        return hit.point;
+      };
+    }
     out.push_back(std::move(info));
   };
+  if (deforming) *deforming = false;
   match::IcpOptions icp;
   icp.max_source_points = 2000;
   for (auto& [root, tris] : components) {
@@ -1951,9 +2027,17 @@ std::vector<PatchInfo> Planner::component_patches() const {
     auto fit =
         match::icp_align(match::local_patch(R_, tris).mesh, T_, match::RigidTransform(), icp);
     if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
-    if (fit->rms <= tol_ || tris.size() < 2 * kRegionTriangles) {
+    if (fit->rms <= tol_) {
       const uint32_t seed = tris[0];
-      add(std::move(tris), seed, fit->transform);
+      add(std::move(tris), seed, fit->transform, nullptr);
+      continue;
+    }
+    if (deforming) *deforming = true;
+    if (tris.size() < 2 * kRegionTriangles) {
+      const uint32_t seed = tris[0];
+      const std::vector<uint32_t> whole[1] = {tris};
+      add(std::move(tris), seed, fit->transform,
+          deformed ? fit_deformation(whole[0], whole, {&fit->transform, 1}) : nullptr);
       continue;
     }
     match::IcpOptions local = icp;
@@ -1963,7 +2047,10 @@ std::vector<PatchInfo> Planner::component_patches() const {
     for (Region& r : regions) parts.push_back(std::move(r.triangles));
     const std::vector<match::RigidTransform> motions =
         agreeing_region_motions(R_, normals_, T_, parts, fit->transform, local);
-    for (size_t r = 0; r < parts.size(); ++r) add(std::move(parts[r]), regions[r].seed, motions[r]);
+    const std::shared_ptr<const DeformedImages> images =
+        deformed ? fit_deformation(tris, parts, motions) : nullptr;
+    for (size_t r = 0; r < parts.size(); ++r)
+      add(std::move(parts[r]), regions[r].seed, motions[r], images);
   }
   return out;
 }
@@ -1978,8 +2065,9 @@ void Planner::reset_plan() {
   seam_failure_.clear();
 }
 
-// Component reuse first; where it leaves a remainder, the matcher's patches too, and the
-// smaller payload wins.
+// Component reuse first (rigid images, then, where they leave a remainder and a component
+// deforms, its non-rigid fit); where that leaves a remainder, the matcher's patches too, and the
+// smallest payload wins.
 StatusOr<std::optional<PredictedFrame>> Planner::run() {
   MC_RETURN_IF_ERROR(prepare());
   std::optional<PredictedFrame> best;
@@ -1993,26 +2081,43 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
       best_bytes = bytes.size();
       best = std::move(candidate);
       best_stats = stats_;
+      // A later candidate whose remainder alone is as large cannot win: its plan gives up
+      // there (spec/MATCHING.md "Giving up early").
+      if (useful_below_ == 0 || best_bytes < useful_below_) useful_below_ = best_bytes;
     }
     return Status();
   };
   const PredictorStats fresh = stats_;
+  std::string component_failure;
   if (options_.component_reuse) {
-    const auto start = std::chrono::steady_clock::now();
-    patches_ = component_patches();
-    stats_.match_seconds = seconds_since(start);
-    stats_.matched_patches = uint32_t(patches_.size());
-    MC_ASSIGN_OR_RETURN(auto candidate, plan());
-    const bool complete = candidate && candidate->remainder.empty();
-    MC_RETURN_IF_ERROR(consider(std::move(candidate), "components"));
-    if (complete || !options_.matcher_reuse) {
+    // Rigid images first; where a component deforms and they leave a remainder, the
+    // components' non-rigid fit too (spec/MATCHING.md "Non-rigid images").
+    bool deforming = false;
+    for (const bool deformed : {false, true}) {
+      if (deformed && !(deforming && options_.deformed_reuse)) break;
+      stats_ = fresh;
+      reset_plan();
+      const auto start = std::chrono::steady_clock::now();
+      patches_ = component_patches(deformed, &deforming);
+      stats_.match_seconds = seconds_since(start);
+      stats_.matched_patches = uint32_t(patches_.size());
+      MC_ASSIGN_OR_RETURN(auto candidate, plan());
+      const bool complete = candidate && candidate->remainder.empty();
+      component_failure = stats_.failure;
+      MC_RETURN_IF_ERROR(
+          consider(std::move(candidate), deformed ? "deformed components" : "components"));
+      if (complete) {
+        stats_ = best_stats;
+        return best;
+      }
+    }
+    if (!options_.matcher_reuse) {
       if (!best) best_stats = stats_;
       stats_ = best_stats;
       return best;
     }
   }
   const PredictorStats after_components = stats_;
-  const std::string component_failure = options_.component_reuse ? stats_.failure : "";
   stats_ = fresh;
   reset_plan();
   auto start = std::chrono::steady_clock::now();

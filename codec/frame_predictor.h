@@ -2,24 +2,27 @@
 // how to code the rest. Patches come from two sources (spec/MATCHING.md "Reuse in the
 // codec"): each connected component of the decoder's reconstruction of the previous frame
 // aligned whole to the original new frame by ICP from the identity (split into ICP regions
-// where one motion does not fit), and, where that leaves a remainder, the matcher
-// (matcher/global_match.h: thesis ch. 4-5 patch pairs with bijective maps, globally
-// non-overlapping); the smaller payload wins. For either source the planner
+// where one motion does not fit; where that leaves a remainder, once more with the images of
+// the deforming components' non-rigid fit, matcher/nonrigid_fit.h), and, where those leave a
+// remainder, the matcher (matcher/global_match.h: thesis ch. 4-5 patch pairs with bijective
+// maps, globally non-overlapping); the smallest payload wins, and a later source's plan gives
+// up once its remainder alone is as large as it. For each source the planner
 //
 //   1. labels the reference triangles of the patches and quantizes each patch's rigid
 //      motion (codec/predicted_frame.h);
 //   2. finds each reused vertex's image on the new frame (the bijective map's, or the closest
-//      point); a patch codes no residuals to begin with (the rigid motion alone), or vectors
-//      to the images where many of its vertices lie beyond the tolerance and their normals
-//      miss the surface; vertices whose image is beyond the tolerance along the normal, folded
-//      triangles, and triangles that would make the reused region non-manifold are dropped
-//      from the reuse, and this is redone until nothing changes; then fits normal offsets of
-//      the vertices beyond the tolerance and the rings around them by two-sided least squares
-//      with a dead zone (a row within 0.7x the bound pulls nothing, so offsets stay zero where
-//      the bound does not need them; a patch with a nonzero offset codes normal residuals),
-//      and takes for each fitted vertex the integer nearest to the decoder's prediction within
-//      `residual_slack` steps of its fitted value (capped where the fit leaves little room
-//      under the bound);
+//      point to its moved or fitted position); a patch codes no residuals to begin with (the
+//      rigid motion alone), or vectors to the images where many of its vertices lie beyond
+//      the tolerance and their normals miss the surface; vertices whose image is beyond the
+//      tolerance along the normal, folded triangles, and triangles that would make the reused
+//      region non-manifold are dropped from the reuse, and this is redone until nothing
+//      changes; then fits normal offsets of the vertices beyond the tolerance and the rings
+//      around them by two-sided least squares with a dead zone (a row within 0.7x the bound
+//      pulls nothing, so offsets stay zero where the bound does not need them; a patch with a
+//      nonzero offset codes normal residuals, a vector-coded one adds the offset along the new
+//      frame's normal to its vectors), and takes for each fitted normal offset the integer
+//      nearest to the decoder's prediction within `residual_slack` steps of its fitted value
+//      (capped where the fit leaves little room under the bound);
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
 //   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex, keeping
@@ -97,6 +100,10 @@ struct PredictorOptions {
   // when component reuse leaves a remainder; the smaller payload wins.
   bool component_reuse = true;
   bool matcher_reuse = true;
+  // Where a component that one motion does not fit leaves a remainder with its regions' rigid
+  // images, it is planned once more with the images of its non-rigid fit
+  // (matcher/nonrigid_fit.h); the smallest payload wins.
+  bool deformed_reuse = true;
   // A frame with the previous input frame's triangles is coded first by the exact vertex
   // correspondence (codec/same_connectivity.h); the sources above only when that fails.
   bool same_connectivity = true;
@@ -129,8 +136,8 @@ struct PredictorStats {
   // Why the components' plan failed when the matcher was tried after it ("" when they planned
   // or only one source ran); `failure` is then the matcher's.
   std::string component_failure;
-  std::string source;   // the patches of the plan (or of the last attempt): "components",
-                        // "matcher" or "same connectivity"
+  std::string source;  // the patches of the plan (or of the last attempt): "components",
+                       // "deformed components", "matcher" or "same connectivity"
 };
 
 class MatcherPredictor : public FramePredictor {

@@ -17,6 +17,7 @@ add_library(mc_matcher
   # matcher-II (thesis ch. 4): begin
   patch_extract.cpp
   icp.cpp
+  nonrigid_fit.cpp  # codec predictor: images of deforming components
   parameterize.cpp
   laplacian_align.cpp
   patch_map.cpp

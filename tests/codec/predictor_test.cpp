@@ -288,6 +288,18 @@ struct TvmcPrediction {
   PredictorStats stats;
 };
 
+// Options that differ from the defaults in one setting.
+PredictorOptions with_threads(int threads) {
+  PredictorOptions o;
+  o.match.threads = threads;
+  return o;
+}
+PredictorOptions without_strip() {
+  PredictorOptions o;
+  o.coded_strip = false;
+  return o;
+}
+
 // tvmc-collision frame `index` and its reference: frame index - 1 as a keyframe decodes it.
 struct TvmcPair {
   DecodedFrame reference;
@@ -310,16 +322,11 @@ void tvmc_pair_from_keyframe(const std::string& dir, int index, TvmcPair* out) {
 }
 
 void predict_tvmc_from_keyframe(const std::string& dir, int index, TvmcPrediction* out,
-                                int threads = 0, bool coded_strip = true,
-                                int max_fold_fixes = PredictorOptions().max_fold_fixes) {
+                                const PredictorOptions& options = {}) {
   TvmcPair pair;
   ASSERT_NO_FATAL_FAILURE(tvmc_pair_from_keyframe(dir, index, &pair));
   const KeyframeSettings settings;
   const DecodedFrame& reference = pair.reference;
-  PredictorOptions options;
-  options.match.threads = threads;
-  options.coded_strip = coded_strip;
-  options.max_fold_fixes = max_fold_fixes;
   MatcherPredictor predictor(options);
   auto plan = predictor.predict(reference, pair.frame, settings, 0);
   ASSERT_TRUE(plan.ok()) << plan.status().to_string();
@@ -457,9 +464,51 @@ TEST(Predictor, FoldsLeftWhenTheFixesRunOutAreNotKept) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   TvmcPrediction p;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &p, 0, true, 24));
+  PredictorOptions options;
+  options.max_fold_fixes = 24;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &p, options));
   EXPECT_GT(p.stats.reused_triangles, 0u);
   expect_closed_within_bound(p, 25);
+}
+
+// The vertices of vector-coded patches are fitted to the new frame like the others (session
+// 20; frame_predictor.cpp fit_offsets): tvmc-collision frame 25 from a keyframe of frame 24,
+// where a region of the squashed blob codes vectors, was a keyframe until then (its plan was
+// larger than the frame's own keyframe, 6,299 bytes); now it is predicted in 2,677 bytes with
+// rigid images only, within the bound, closed and manifold.
+TEST(Predictor, VectorCodedVerticesAreFittedToo) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  PredictorOptions rigid;
+  rigid.deformed_reuse = false;
+  TvmcPrediction p;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &p, rigid));
+  auto key = encode_keyframe(p.frame, KeyframeSettings());
+  ASSERT_TRUE(key.ok());
+  EXPECT_TRUE(std::any_of(p.plan.patches.begin(), p.plan.patches.end(),
+                          [](const PatchMotion& m) { return m.mode == ResidualMode::kVector; }));
+  EXPECT_LT(p.payload.size(), key->size() / 2);
+  expect_closed_within_bound(p, 25);
+}
+
+// Where a component deforms and its regions' rigid images leave a remainder, the component is
+// planned again with the images of its non-rigid fit (matcher/nonrigid_fit.h), and the smaller
+// payload wins: tvmc-collision frame 42 from a keyframe of frame 41 (the blob squashed on the
+// slab), 2577 bytes against 3510 for the best plan without the fit (the matcher's; measured in
+// session 20). Within the bound, closed and manifold either way.
+TEST(Predictor, DeformedComponentsWhereTheirPlanIsSmaller) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  PredictorOptions rigid;
+  rigid.deformed_reuse = false;
+  TvmcPrediction with, without;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 42, &with));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 42, &without, rigid));
+  EXPECT_EQ(with.stats.source, "deformed components");
+  EXPECT_NE(without.stats.source, "deformed components");
+  EXPECT_LT(with.payload.size() * 5, without.payload.size() * 4);
+  expect_closed_within_bound(with, 42);
+  expect_closed_within_bound(without, 42);
 }
 
 // The remainder's seam vertices are welded by position (format 1.3), not by the weld
@@ -490,7 +539,7 @@ TEST(Predictor, SeamFillIsLeftToTheDecoder) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   TvmcPrediction p;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &p, 0, false));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &p, without_strip()));
   EXPECT_EQ(p.stats.strip_triangles, 0u);
   EXPECT_TRUE(p.stats.derived_fill);
   ASSERT_FALSE(p.payload.empty());
@@ -519,7 +568,7 @@ TEST(Predictor, SeamStripIsCodedAgainstDecodedVertices) {
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   TvmcPrediction with, without;
   ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &with));
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &without, 0, false));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 45, &without, without_strip()));
   EXPECT_GT(with.stats.strip_triangles, 0u);
   ASSERT_FALSE(with.payload.empty());
   EXPECT_EQ(with.payload[0] & 0x08, 0x08);
@@ -554,8 +603,8 @@ TEST(Predictor, PayloadDoesNotDependOnTheThreadCount) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   TvmcPrediction one, three;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &one, 1));
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &three, 3));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &one, with_threads(1)));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &three, with_threads(3)));
   EXPECT_GT(one.stats.seam_splits, 0u);
   EXPECT_EQ(one.payload, three.payload);
 }

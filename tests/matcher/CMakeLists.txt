@@ -6,6 +6,7 @@ mc_add_test(NAME manifold_test SOURCES manifold_test.cpp LIBS mc_matcher)
 mc_add_test(NAME preprocess_test SOURCES preprocess_test.cpp LIBS mc_matcher)
 mc_add_test(NAME patch_extract_test SOURCES patch_extract_test.cpp LIBS mc_matcher)
 mc_add_test(NAME icp_test SOURCES icp_test.cpp LIBS mc_matcher)
+mc_add_test(NAME nonrigid_fit_test SOURCES nonrigid_fit_test.cpp LIBS mc_matcher)
 # matcher-I: begin
 mc_add_test(NAME voxelize_test SOURCES voxelize_test.cpp LIBS mc_matcher)
 mc_add_test(NAME gabor_descriptors_test SOURCES gabor_descriptors_test.cpp LIBS mc_matcher)
