@@ -38,6 +38,7 @@ struct Options {
   std::string patches = "auto";
   bool errors = true;
   bool strip = true;
+  bool deformed = true;
   double fps = 0.0;
   int threads = 0;
   bool quiet = false;
@@ -139,6 +140,7 @@ Status run(const Options& o) {
   po.matcher_reuse = o.patches != "components";
   po.same_connectivity = o.patches == "auto";
   po.coded_strip = o.strip;
+  po.deformed_reuse = o.deformed;
   MatcherPredictor predictor(po);
   if (!o.intra) eo.predictor = &predictor;
   if (o.fps < 0) return invalid_argument("--fps must be positive");
@@ -309,6 +311,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("!--no-strip", o.strip,
                "keep the seam strip in the Draco remainder (no format 1.5 strip)");
+  app.add_flag("!--no-deformed", o.deformed,
+               "no second plan of a deforming component from its non-rigid fit (faster "
+               "encoding of deforming surfaces, slightly larger streams)");
   app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
   app.add_option("--threads", o.threads,
