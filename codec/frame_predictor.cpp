@@ -1957,10 +1957,15 @@ std::vector<match::RigidTransform> agreeing_region_motions(
 // border vertices, so again no seam between them.
 constexpr uint32_t kRegionTriangles = 300;
 
+// The non-rigid fit solves for 3 unknowns a vertex (a sparse Cholesky factorization): larger
+// components keep their rigid images, so that its memory stays bounded.
+constexpr size_t kMaxFittedVertices = 100000;
+
 std::shared_ptr<const DeformedImages> Planner::fit_deformation(
     std::span<const uint32_t> tris, std::span<const std::vector<uint32_t>> parts,
     std::span<const match::RigidTransform> motions) const {
   const match::Patch local = match::local_patch(R_, tris);
+  if (local.vertex_ids.size() > kMaxFittedVertices) return nullptr;
   auto images = std::make_shared<DeformedImages>();
   images->to_local.assign(R_.vertex_count(), kNone);
   for (uint32_t l = 0; l < local.vertex_ids.size(); ++l) images->to_local[local.vertex_ids[l]] = l;

@@ -102,7 +102,7 @@ struct PredictorOptions {
   bool matcher_reuse = true;
   // Where a component that one motion does not fit leaves a remainder with its regions' rigid
   // images, it is planned once more with the images of its non-rigid fit
-  // (matcher/nonrigid_fit.h); the smallest payload wins.
+  // (matcher/nonrigid_fit.h; components of up to 100,000 vertices); the smallest payload wins.
   bool deformed_reuse = true;
   // A frame with the previous input frame's triangles is coded first by the exact vertex
   // correspondence (codec/same_connectivity.h); the sources above only when that fails.
