@@ -29,7 +29,7 @@ std::vector<Vec3> nonrigid_fit(const Surface& surface, std::span<const Vec3> sta
   const double max_distance = options.max_distance_edges * mean_edge_length(surface, nb);
   const double min_cos = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
   using Sparse = Eigen::SparseMatrix<double>;
-  // The membrane and anchor part, the same in every step but for the stiffness.
+  // The membrane on the displacements, the same in every step but for the stiffness.
   std::vector<Eigen::Triplet<double>> membrane;
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t j : nb.of(i)) {
