@@ -68,3 +68,10 @@ endif()
 add_executable(bench_decode bench_decode.cpp)
 target_link_libraries(bench_decode PRIVATE mc_codec mc_format mc_warnings)
 # decode: end
+
+# closest-point: begin (bench_closest_point: exact closest-point queries, the predictor's inner loop)
+if(MC_BUILD_MATCHER)
+  add_executable(bench_closest_point bench_closest_point.cpp)
+  target_link_libraries(bench_closest_point PRIVATE mc_matcher mc_codec mc_warnings)
+endif()
+# closest-point: end

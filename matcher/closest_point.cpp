@@ -1,38 +1,115 @@
+// Exact closest points on a triangle surface (see closest_point.h): a bounding volume hierarchy
+// of the surface's triangles, built top-down by splitting each node's triangles at the median of
+// their centroids along the longest axis, and searched nearest box first with the distance
+// found so far as the bound (Ericson, "Real-Time Collision Detection", 2005, sections 6.2 and
+// 6.3.1); the point on one triangle is Ericson's section 5.1.5 (project_on_triangle()).
 #include "matcher/closest_point.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
-
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <vector>
 
 namespace mc::match {
 namespace {
 
-using Kernel = CGAL::Simple_cartesian<double>;
-using CgalPoint = Kernel::Point_3;
-using CgalTriangle = Kernel::Triangle_3;
-using TriangleIterator = std::vector<CgalTriangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+// Leaves hold at most this many triangles; the median split halves a node's triangles, so the
+// depth is at most log2(triangles / kLeafTriangles) + 1 and a fixed stack serves any surface.
+constexpr uint32_t kLeafTriangles = 4;
+constexpr int kMaxDepth = 64;
 
-CgalPoint to_cgal(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
+struct Box {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  void add(const Vec3& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  void add(const Box& b) {
+    lo = lo.cwiseMin(b.lo);
+    hi = hi.cwiseMax(b.hi);
+  }
+  // Squared distance from p to the box (0 inside): a lower bound of the distance to anything
+  // in it.
+  double squared_distance(const Vec3& p) const {
+    const Vec3 d = (lo - p).cwiseMax(p - hi).cwiseMax(0.0);
+    return d.squaredNorm();
+  }
+};
+
+// An inner node's children are the next node and node `second`; a leaf holds `count` tree
+// triangles from `first`.
+struct Node {
+  Box box;
+  uint32_t first = 0;  // leaf: first tree triangle; inner: the second child
+  uint32_t count = 0;  // 0 for an inner node
+};
 
 }  // namespace
 
 struct ClosestPointFinder::Impl {
-  std::vector<CgalTriangle> triangles;
+  // Tree triangles in leaf order: their corners, unit normal (the distance to the plane is a
+  // bound from below that spares most projections) and the surface triangle each one is.
+  struct TreeTriangle {
+    Vec3 a, b, c, normal;
+  };
+  std::vector<TreeTriangle> corners_of;
   std::vector<uint32_t> ids;      // tree triangle -> surface triangle
   std::vector<uint32_t> tree_of;  // surface triangle -> tree triangle (UINT32_MAX: left out)
+  std::vector<Node> nodes;        // nodes[0] is the root
   std::vector<Vec3> positions;    // the surface's, for closest_or_below()
   std::vector<Tri> corners;       // surface triangle -> its vertices
   Adjacency vertex_triangles;     // vertex -> surface triangles
-  Tree tree;
+
+  // The nearest point of the surface to p, given a point of it at squared distance best_d2
+  // (none: infinity).
+  ClosestPointFinder::Hit search(const Vec3& p, ClosestPointFinder::Hit best, double best_d2) const;
 };
+
+namespace {
+
+struct BuildItem {
+  Box box;
+  Vec3 centroid;
+  uint32_t surface_triangle = 0;
+};
+
+// Builds the subtree over items[begin, end) depth first (a node's first child follows it).
+void build_node(std::vector<BuildItem>& items, uint32_t begin, uint32_t end,
+                std::vector<Node>& nodes) {
+  const uint32_t index = uint32_t(nodes.size());
+  nodes.emplace_back();
+  Box box, centroids;
+  for (uint32_t k = begin; k < end; ++k) {
+    box.add(items[k].box);
+    centroids.add(items[k].centroid);
+  }
+  nodes[index].box = box;
+  if (end - begin <= kLeafTriangles) {
+    nodes[index].first = begin;
+    nodes[index].count = end - begin;
+    return;
+  }
+  int axis = 0;
+  (centroids.hi - centroids.lo).maxCoeff(&axis);
+  const uint32_t mid = begin + (end - begin) / 2;
+  // A total order (centroid, then triangle), so that the split does not depend on the sort.
+  std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                   [axis](const BuildItem& a, const BuildItem& b) {
+                     if (a.centroid[axis] != b.centroid[axis])
+                       return a.centroid[axis] < b.centroid[axis];
+                     return a.surface_triangle < b.surface_triangle;
+                   });
+  build_node(items, begin, mid, nodes);
+  const uint32_t second = uint32_t(nodes.size());
+  build_node(items, mid, end, nodes);
+  nodes[index].first = second;
+}
+
+}  // namespace
 
 ClosestPointFinder::ClosestPointFinder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ClosestPointFinder::ClosestPointFinder(ClosestPointFinder&&) noexcept = default;
@@ -42,7 +119,7 @@ ClosestPointFinder::~ClosestPointFinder() = default;
 StatusOr<ClosestPointFinder> ClosestPointFinder::build(const Surface& surface) {
   auto impl = std::make_unique<Impl>();
   const size_t nv = surface.vertex_count();
-  impl->tree_of.assign(surface.triangle_count(), UINT32_MAX);
+  std::vector<BuildItem> items;
   for (uint32_t t = 0; t < surface.triangle_count(); ++t) {
     const Tri& tri = surface.triangles[t];
     if (tri[0] >= nv || tri[1] >= nv || tri[2] >= nv)
@@ -50,46 +127,101 @@ StatusOr<ClosestPointFinder> ClosestPointFinder::build(const Surface& surface) {
                               " indexes a missing vertex");
     const Vec3 cross = surface.triangle_cross(t);
     if (!(cross.squaredNorm() > 0.0) || !cross.allFinite()) continue;
-    impl->triangles.emplace_back(to_cgal(surface.corner(t, 0)), to_cgal(surface.corner(t, 1)),
-                                 to_cgal(surface.corner(t, 2)));
+    BuildItem item;
+    for (int k = 0; k < 3; ++k) item.box.add(surface.corner(t, k));
+    item.centroid = (surface.corner(t, 0) + surface.corner(t, 1) + surface.corner(t, 2)) / 3.0;
+    item.surface_triangle = t;
+    items.push_back(item);
+  }
+  if (items.empty())
+    return invalid_argument("closest points: the surface has no triangle of positive area");
+  if (items.size() >= (size_t(1) << 31))
+    return invalid_argument("closest points: more than 2^31 triangles");
+  impl->nodes.reserve(2 * (items.size() / kLeafTriangles + 1));
+  build_node(items, 0, uint32_t(items.size()), impl->nodes);
+  impl->tree_of.assign(surface.triangle_count(), UINT32_MAX);
+  for (const BuildItem& item : items) {
+    const uint32_t t = item.surface_triangle;
     impl->tree_of[t] = uint32_t(impl->ids.size());
     impl->ids.push_back(t);
+    const Vec3 a = surface.corner(t, 0), b = surface.corner(t, 1), c = surface.corner(t, 2);
+    impl->corners_of.push_back({a, b, c, (b - a).cross(c - a).normalized()});
   }
-  if (impl->triangles.empty())
-    return invalid_argument("closest points: the surface has no triangle of positive area");
   impl->positions = surface.positions;
   impl->corners = surface.triangles;
   impl->vertex_triangles = vertex_triangles(surface);
-  impl->tree.insert(impl->triangles.cbegin(), impl->triangles.cend());
-  impl->tree.build();
-  impl->tree.accelerate_distance_queries();
   return ClosestPointFinder(std::move(impl));
 }
 
-namespace {
-
-ClosestPointFinder::Hit to_hit(const ClosestPointFinder::Impl& impl, const Vec3& p,
-                               const Tree::Point_and_primitive_id& result) {
-  ClosestPointFinder::Hit hit;
-  hit.point = Vec3(result.first.x(), result.first.y(), result.first.z());
-  hit.triangle = impl.ids[size_t(result.second - impl.triangles.cbegin())];
-  hit.distance = (hit.point - p).norm();
-  return hit;
+// The one long loop of the finder: a depth-first walk that visits the nearer child first and
+// leaves a subtree as soon as its box is no nearer than the best point so far. Strict
+// comparisons: of two triangles at one distance the first one met stays.
+ClosestPointFinder::Hit ClosestPointFinder::Impl::search(const Vec3& p,
+                                                         ClosestPointFinder::Hit best,
+                                                         double best_d2) const {
+  struct Pending {
+    uint32_t node;
+    double d2;
+  };
+  Pending stack[kMaxDepth];
+  int size = 0;
+  uint32_t node = 0;
+  if (!(nodes[0].box.squared_distance(p) < best_d2)) return best;
+  for (;;) {
+    const Node& n = nodes[node];
+    if (n.count > 0) {
+      for (uint32_t k = n.first; k < n.first + n.count; ++k) {
+        const auto& [a, b, c, normal] = corners_of[k];
+        const double plane = normal.dot(p - a);
+        if (!(plane * plane < best_d2)) continue;
+        const Vec3 q = project_on_triangle(p, a, b, c).point(a, b, c);
+        const double d2 = (q - p).squaredNorm();
+        if (d2 < best_d2) {
+          best_d2 = d2;
+          best.triangle = ids[k];
+          best.point = q;
+        }
+      }
+    } else {
+      uint32_t near = node + 1, far = n.first;
+      double near_d2 = nodes[near].box.squared_distance(p);
+      double far_d2 = nodes[far].box.squared_distance(p);
+      if (far_d2 < near_d2) std::swap(near, far), std::swap(near_d2, far_d2);
+      if (near_d2 < best_d2) {
+        if (far_d2 < best_d2) stack[size++] = {far, far_d2};
+        node = near;
+        continue;
+      }
+    }
+    // The next pending subtree that may still hold a nearer point.
+    for (;;) {
+      if (size == 0) {
+        best.distance = (best.point - p).norm();
+        return best;
+      }
+      const Pending next = stack[--size];
+      if (next.d2 < best_d2) {
+        node = next.node;
+        break;
+      }
+    }
+  }
 }
 
-}  // namespace
-
 ClosestPointFinder::Hit ClosestPointFinder::closest(const Vec3& p) const {
-  return to_hit(*impl_, p, impl_->tree.closest_point_and_primitive(to_cgal(p)));
+  return impl_->search(p, Hit(), std::numeric_limits<double>::infinity());
 }
 
 ClosestPointFinder::Hit ClosestPointFinder::closest(const Vec3& p, const Hit& hint) const {
   const uint32_t in_tree =
       hint.triangle < impl_->tree_of.size() ? impl_->tree_of[hint.triangle] : UINT32_MAX;
   if (in_tree == UINT32_MAX) return closest(p);
-  const Tree::Point_and_primitive_id start(to_cgal(hint.point),
-                                           impl_->triangles.cbegin() + in_tree);
-  return to_hit(*impl_, p, impl_->tree.closest_point_and_primitive(to_cgal(p), start));
+  // The hint's triangle gives the first bound: p's own nearest point on it.
+  const auto& [a, b, c, normal] = impl_->corners_of[in_tree];
+  Hit start;
+  start.triangle = hint.triangle;
+  start.point = project_on_triangle(p, a, b, c).point(a, b, c);
+  return impl_->search(p, start, (start.point - p).squaredNorm());
 }
 
 // A walk over the surface from the hint: the nearest point on a triangle lies on a corner or

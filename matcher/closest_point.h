@@ -1,7 +1,7 @@
-// Exact closest points on a triangle surface: a CGAL AABB tree of its triangles (Alliez, Tayeb
-// and Wormser, "3D fast intersection and distance computation", CGAL manual). The codec's
-// predictor measures with it how far a reused vertex lies from the new frame and which new
-// triangles a reused region covers.
+// Exact closest points on a triangle surface: a bounding volume hierarchy of its triangles
+// (Ericson, "Real-Time Collision Detection", 2005, ch. 6). The codec's predictor measures with
+// it how far a reused vertex lies from the new frame and which new triangles a reused region
+// covers; surface_distance measures decoded frames with it.
 #pragma once
 
 #include <cstdint>

@@ -11,31 +11,6 @@ double Surface::area() const {
   return a;
 }
 
-TriangleProjection project_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                       const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {0, 0, 0};
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {1, 0, 1};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {d1 / (d1 - d3), 0, 3};
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 1, 2};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {0, d2 / (d2 - d6), 5};
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {1 - w, w, 4};
-  }
-  const double sum = va + vb + vc;
-  if (!(sum > 0) || !std::isfinite(sum)) return {0, 0, 0};  // degenerate: first corner
-  return {vb / sum, vc / sum, 6};
-}
-
 Surface surface_from_arrays(std::span<const std::array<float, 3>> positions,
                             std::span<const Tri> triangles) {
   Surface s;

@@ -1,14 +1,9 @@
 // Surface-to-surface distances (see surface_distance.h): exact point-to-triangle distances
-// with a CGAL AABB tree (Alliez, Tayeb and Wormser, "3D fast intersection and distance
-// computation", CGAL manual), nearest cloud points with a nanoflann k-d tree, and
+// with matcher/closest_point's bounding volume hierarchy, nearest cloud points with a nanoflann
+// k-d tree, and
 // area-weighted samples drawn by the square-root warp of Osada, Funkhouser, Chazelle and
 // Dobkin, "Shape distributions" (ACM TOG 2002, eq. 1).
 #include "matcher/surface_distance.h"
-
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,13 +20,6 @@
 namespace mc::match {
 namespace {
 
-using Kernel = CGAL::Simple_cartesian<double>;
-using CgalPoint = Kernel::Point_3;
-using CgalTriangle = Kernel::Triangle_3;
-using TriangleIterator = std::vector<CgalTriangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
-
 // splitmix64 (Steele, Lea and Flood, OOPSLA 2014): the same samples on every platform.
 class SplitMix {
  public:
@@ -47,8 +35,6 @@ class SplitMix {
   uint64_t state_;
 };
 
-CgalPoint to_cgal(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
-
 Status check_surface(const Surface& s) {
   if (s.triangles.empty()) return invalid_argument("surface distance: surface has no triangle");
   for (const Vec3& p : s.positions)
@@ -63,8 +49,7 @@ Status check_surface(const Surface& s) {
 }  // namespace
 
 struct SurfaceIndex::Impl {
-  std::vector<CgalTriangle> triangles;  // non-degenerate triangles, in the tree
-  Tree tree;
+  std::optional<ClosestPointFinder> finder;  // over the triangles of positive area
   std::vector<Vec3> points;   // used vertices first, then samples
   std::vector<Vec3> normals;  // unit normal per point (zero for a vertex without one)
   uint64_t vertices = 0;
@@ -89,15 +74,12 @@ void add_used_vertices(const Surface& s, SurfaceIndex::Impl& impl) {
   impl.vertices = impl.points.size();
 }
 
-// Triangles with area go into the tree; samples are drawn in proportion to area.
-void add_triangles_and_samples(const Surface& s, uint32_t samples, uint64_t seed,
-                               SurfaceIndex::Impl& impl) {
+// Samples are drawn in proportion to area (zero-area triangles get none).
+void add_area_and_samples(const Surface& s, uint32_t samples, uint64_t seed,
+                          SurfaceIndex::Impl& impl) {
   for (uint32_t t = 0; t < s.triangle_count(); ++t) {
     const double a = s.triangle_area(t);
-    if (!(a > 0)) continue;
-    impl.triangles.emplace_back(to_cgal(s.corner(t, 0)), to_cgal(s.corner(t, 1)),
-                                to_cgal(s.corner(t, 2)));
-    impl.area += a;
+    if (a > 0) impl.area += a;
   }
   for (const AreaSample& sample : area_samples(s, samples, seed)) {
     impl.points.push_back(sample.point);
@@ -128,7 +110,7 @@ OneSidedDistance one_sided(const SurfaceIndex::Impl& from, const SurfaceIndex::I
     parallel_ranges(count, threads, [&](size_t begin, size_t end) {
       for (size_t k = begin; k < end; ++k) {
         const Vec3& q = from.points[first + k];
-        dist[k] = std::sqrt(to.tree.squared_distance(to_cgal(q)));
+        dist[k] = to.finder->closest(q).distance;
         uint32_t nearest = 0;
         double d1 = 0;
         to.kd_tree->knnSearch(q.data(), 1, &nearest, &d1);
@@ -215,12 +197,10 @@ StatusOr<SurfaceIndex> SurfaceIndex::build(const Surface& surface, const Samplin
     auto impl = std::make_unique<Impl>();
     impl->threads = options.threads;
     add_used_vertices(surface, *impl);
-    add_triangles_and_samples(surface, options.samples, options.seed, *impl);
-    if (impl->triangles.empty())
-      return invalid_argument("surface distance: every triangle has zero area");
-    impl->tree.insert(impl->triangles.begin(), impl->triangles.end());
-    impl->tree.build();
-    impl->tree.accelerate_distance_queries();
+    add_area_and_samples(surface, options.samples, options.seed, *impl);
+    StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(surface);
+    if (!finder.ok()) return invalid_argument("surface distance: every triangle has zero area");
+    impl->finder.emplace(std::move(*finder));
     impl->cloud.points = &impl->points;
     impl->kd_tree = std::make_unique<PointKdTree>(3, impl->cloud,
                                              nanoflann::KDTreeSingleIndexAdaptorParams(16));

@@ -7,7 +7,7 @@
 // (eqs. 4.14-4.19) for matched patches; this file is the former, for whole frames whose
 // points are not mapped to each other. Following Metro (Cignoni, Rocchini and Scopigno,
 // "Metro: measuring error on simplified surfaces", CGF 1998) the distances are exact
-// point-to-triangle distances (a CGAL AABB tree) from each surface's vertices and from
+// point-to-triangle distances (matcher/closest_point) from each surface's vertices and from
 // area-weighted random samples, in both directions. The point-cloud PSNRs are those of the
 // MPEG metric software (Tian, Ochimizu, Feng, Cohen and Vetro, "Geometric distortion metrics
 // for point cloud compression", ICIP 2017): D1 point-to-point and D2 point-to-plane mean
@@ -55,8 +55,9 @@ struct SurfaceDistance {
   double d2_psnr = 0;
 };
 
-// A surface prepared for distance queries: an AABB tree of its triangles, its vertices and
-// samples with their normals, and a k-d tree of those points. Immutable once built.
+// A surface prepared for distance queries: a closest-point finder over its triangles, its
+// vertices and samples with their normals, and a k-d tree of those points. Immutable once
+// built.
 class SurfaceIndex {
  public:
   // Fails on an empty surface, non-finite positions, out-of-range indices, or a surface
