@@ -1961,6 +1961,15 @@ constexpr uint32_t kRegionTriangles = 300;
 // components keep their rigid images, so that its memory stays bounded.
 constexpr size_t kMaxFittedVertices = 100000;
 
+// Whether the triangles `tris` of `s` use few enough vertices for the non-rigid fit.
+bool under_fit_cap(const Surface& s, std::span<const uint32_t> tris) {
+  std::vector<uint32_t> used;
+  used.reserve(3 * tris.size());
+  for (uint32_t f : tris) used.insert(used.end(), s.triangles[f].begin(), s.triangles[f].end());
+  std::sort(used.begin(), used.end());
+  return size_t(std::unique(used.begin(), used.end()) - used.begin()) <= kMaxFittedVertices;
+}
+
 std::shared_ptr<const DeformedImages> Planner::fit_deformation(
     std::span<const uint32_t> tris, std::span<const std::vector<uint32_t>> parts,
     std::span<const match::RigidTransform> motions) const {
@@ -2037,7 +2046,8 @@ std::vector<PatchInfo> Planner::component_patches(bool deformed, bool* deforming
       add(std::move(tris), seed, fit->transform, nullptr);
       continue;
     }
-    if (deforming) *deforming = true;
+    // A second plan with non-rigid images only where there will be some.
+    if (deforming && under_fit_cap(R_, tris)) *deforming = true;
     if (tris.size() < 2 * kRegionTriangles) {
       const uint32_t seed = tris[0];
       const std::vector<uint32_t> whole[1] = {tris};

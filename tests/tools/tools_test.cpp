@@ -1,6 +1,6 @@
 // The tools as a user runs them: exit codes (0 ok, 1 usage, 2 bad input, 3 corrupt stream),
-// atomic outputs (a failed run leaves no file), the report JSON fields, --frames ranges, and
-// glTF keyframes that carry the stream's Draco payload unchanged.
+// atomic outputs (a failed run leaves no file), the report JSON fields, --frames ranges, glTF
+// keyframes that carry the stream's Draco payload unchanged, and the encoder's stage switches.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -130,6 +130,37 @@ TEST_F(ToolsTest, DracoGlbCodesPredictedFramesAtTheStreamsQp) {
     EXPECT_LE(std::abs(a.max[c] - b.max[c]), step) << c;
   }
   EXPECT_LT(bytes->size(), fs::file_size(path("ply/frame_0003.ply")) / 3);
+}
+
+// The encoder's switches that trade size for time or for a simpler stream: --no-deformed
+// plans a deforming component with its rigid images only, --no-strip keeps the seam strip in
+// the Draco remainder. tvmc-collision frame 44 from a keyframe of frame 43 is one that the
+// non-rigid fit plans smaller, with a strip.
+TEST_F(ToolsTest, NoDeformedAndNoStripSwitchTheirStages) {
+  std::string pair;
+  for (const char* name : {"mesh_0043.obj", "mesh_0044.obj"})
+    pair.append(" ").append((kTvmc / name).string());
+  auto encode = [&](const std::string& name, const std::string& flags, nlohmann::json* report) {
+    ASSERT_EQ(run(std::string(MCENC) + pair + " -o " + path(name + ".mcs") + " --report " +
+                  path(name + ".json") + flags),
+              0);
+    std::ifstream in(path(name + ".json"));
+    *report = nlohmann::json::parse(in);
+    ASSERT_EQ((*report)["frames"][1]["type"], "predicted") << flags;
+  };
+  nlohmann::json full, rigid, no_strip;
+  ASSERT_NO_FATAL_FAILURE(encode("full", "", &full));
+  ASSERT_NO_FATAL_FAILURE(encode("rigid", " --no-deformed", &rigid));
+  ASSERT_NO_FATAL_FAILURE(encode("no_strip", " --no-strip", &no_strip));
+  EXPECT_EQ(full["frames"][1]["predictor"]["source"], "deformed components");
+  EXPECT_NE(rigid["frames"][1]["predictor"]["source"], "deformed components");
+  EXPECT_LT(full["frames"][1]["bytes"].get<uint64_t>(),
+            rigid["frames"][1]["bytes"].get<uint64_t>());
+  EXPECT_GT(full["frames"][1]["strip_bytes"].get<uint64_t>(), 0u);
+  EXPECT_EQ(no_strip["frames"][1]["strip_bytes"].get<uint64_t>(), 0u);
+  // Either way within the bound.
+  for (const nlohmann::json* r : {&full, &rigid, &no_strip})
+    EXPECT_LE((*r)["frames"][1]["error"]["hausdorff_rel"].get<double>(), 1e-3);
 }
 
 TEST_F(ToolsTest, UsageErrorsExitOne) {
