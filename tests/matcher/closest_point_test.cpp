@@ -1,11 +1,15 @@
-// Tests of matcher/closest_point: the hinted search finds the same distance as the plain one
-// from any hint; closest_or_below() returns a point of the surface, so an upper bound of the
-// distance, and the exact distance wherever it is above `below`; the area samples the checks
-// share with surface_distance lie on their triangles, in proportion to area.
+// Tests of matcher/closest_point: the hierarchy finds what a search of every triangle finds
+// (also on stacked copies of one square and far from the surface) and refuses a surface
+// without area; the hinted search finds the same distance as the plain one from any hint;
+// closest_or_below() returns a point of the surface, so an upper bound of the distance, and the
+// exact distance wherever it is above `below`; the area samples the checks share with
+// surface_distance lie on their triangles, in proportion to area.
 #include "matcher/closest_point.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "matcher/surface_distance.h"
@@ -91,6 +95,57 @@ TEST(ClosestPoint, BelowFromAHintOnTheOtherSide) {
   EXPECT_LE(bound.distance, 2.5);
   EXPECT_GT(bound.distance, 2.0);
   EXPECT_NEAR(finder->closest(bound.point).distance, 0.0, 1e-9);
+}
+
+// The nearest point over every triangle, one by one: what the hierarchy must find.
+double brute_force_distance(const Surface& s, const Vec3& p) {
+  double best = HUGE_VAL;
+  for (uint32_t t = 0; t < s.triangle_count(); ++t) {
+    if (!(s.triangle_cross(t).squaredNorm() > 0)) continue;
+    const Vec3 &a = s.corner(t, 0), &b = s.corner(t, 1), &c = s.corner(t, 2);
+    best = std::min(best, (project_on_triangle(p, a, b, c).point(a, b, c) - p).norm());
+  }
+  return best;
+}
+
+TEST(ClosestPoint, FindsWhatEveryTriangleOneByOneFinds) {
+  // A closed lumpy sphere, two far-apart components, and a stack of 64 copies of one square
+  // (every centroid the same, so the median split has nothing to tell apart) with a zero-area
+  // triangle: near and far queries, inside and outside.
+  Surface stack;
+  for (int k = 0; k < 64; ++k) {
+    const uint32_t o = uint32_t(stack.positions.size());
+    stack.positions.insert(stack.positions.end(), {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}});
+    stack.triangles.push_back({o, o + 1, o + 2});
+    stack.triangles.push_back({o, o + 2, o + 3});
+  }
+  stack.triangles.push_back({0, 0, 1});
+  for (const Surface& s : {test::lumpy_sphere(24, 48), test::two_components(), stack}) {
+    StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(s);
+    ASSERT_TRUE(finder.ok()) << finder.status().to_string();
+    for (double spread : {0.02, 0.5, 4.0}) {
+      for (const Vec3& p : query_points(300, spread)) {
+        const ClosestPointFinder::Hit hit = finder->closest(p);
+        EXPECT_NEAR(hit.distance, brute_force_distance(s, p), 1e-12);
+        // The point is on the triangle reported, at the distance reported.
+        ASSERT_LT(hit.triangle, s.triangle_count());
+        const Vec3 &a = s.corner(hit.triangle, 0), &b = s.corner(hit.triangle, 1),
+                   &c = s.corner(hit.triangle, 2);
+        EXPECT_NEAR((project_on_triangle(hit.point, a, b, c).point(a, b, c) - hit.point).norm(),
+                    0.0, 1e-12);
+        EXPECT_NEAR((hit.point - p).norm(), hit.distance, 1e-12);
+      }
+    }
+  }
+}
+
+TEST(ClosestPoint, RefusesASurfaceWithoutArea) {
+  Surface flat;
+  flat.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  flat.triangles = {{0, 1, 2}};
+  EXPECT_FALSE(ClosestPointFinder::build(flat).ok());
+  flat.triangles = {{0, 1, 7}};
+  EXPECT_FALSE(ClosestPointFinder::build(flat).ok());
 }
 
 TEST(AreaSamples, LieOnTheirTrianglesInProportionToArea) {
