@@ -166,7 +166,11 @@ ClosestPointFinder::Hit ClosestPointFinder::Impl::search(const Vec3& p,
   Pending stack[kMaxDepth];
   int size = 0;
   uint32_t node = 0;
-  if (!(nodes[0].box.squared_distance(p) < best_d2)) return best;
+  auto found = [&] {
+    best.distance = (best.point - p).norm();  // NaN for a NaN query
+    return best;
+  };
+  if (!(nodes[0].box.squared_distance(p) < best_d2)) return found();
   for (;;) {
     const Node& n = nodes[node];
     if (n.count > 0) {
@@ -195,10 +199,7 @@ ClosestPointFinder::Hit ClosestPointFinder::Impl::search(const Vec3& p,
     }
     // The next pending subtree that may still hold a nearer point.
     for (;;) {
-      if (size == 0) {
-        best.distance = (best.point - p).norm();
-        return best;
-      }
+      if (size == 0) return found();
       const Pending next = stack[--size];
       if (next.d2 < best_d2) {
         node = next.node;

@@ -139,6 +139,26 @@ TEST(ClosestPoint, FindsWhatEveryTriangleOneByOneFinds) {
   }
 }
 
+TEST(ClosestPoint, HintAsNearAsTheWholeBoxStillMeasures) {
+  // The nearest point to p is the corner of the surface's box that is a vertex of the hint's
+  // triangle: no box is nearer than the hint, and the distance must still be measured.
+  Surface square;
+  square.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}};
+  StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(square);
+  ASSERT_TRUE(finder.ok());
+  const Vec3 p(-1, -1, 0);
+  for (uint32_t t : {0u, 1u}) {
+    ClosestPointFinder::Hit hint;
+    hint.triangle = t;
+    const ClosestPointFinder::Hit hit = finder->closest(p, hint);
+    EXPECT_NEAR(hit.distance, std::sqrt(2.0), 1e-12) << t;
+    EXPECT_NEAR(hit.point.norm(), 0.0, 1e-12) << t;
+  }
+  // A query that is not a point has no distance.
+  EXPECT_TRUE(std::isnan(finder->closest(Vec3(NAN, 0, 0)).distance));
+}
+
 TEST(ClosestPoint, RefusesASurfaceWithoutArea) {
   Surface flat;
   flat.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
