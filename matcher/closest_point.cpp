@@ -6,10 +6,8 @@
 #include "matcher/closest_point.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 #include <vector>
 
@@ -40,7 +38,7 @@ struct Box {
   }
 };
 
-// An inner node's children are the next node and node `second`; a leaf holds `count` tree
+// An inner node's children are the next node and node `first`; a leaf holds `count` tree
 // triangles from `first`.
 struct Node {
   Box box;
@@ -51,8 +49,9 @@ struct Node {
 }  // namespace
 
 struct ClosestPointFinder::Impl {
-  // Tree triangles in leaf order: their corners, unit normal (the distance to the plane is a
-  // bound from below that spares most projections) and the surface triangle each one is.
+  // Tree triangles in leaf order: their corners and unit normal (the distance to the plane is a
+  // bound from below that spares most projections; zero where the triangle is too thin for its
+  // normal to be trusted, so that it is always projected).
   struct TreeTriangle {
     Vec3 a, b, c, normal;
   };
@@ -109,6 +108,16 @@ void build_node(std::vector<BuildItem>& items, uint32_t begin, uint32_t end,
   nodes[index].first = second;
 }
 
+// The unit normal of (a, b, c), or zero where the angle at a is below about 1e-6 radians: the
+// cross product's rounding error could then tilt it enough for the plane test to skip the
+// nearest triangle.
+Vec3 trusted_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, cross = e1.cross(e2);
+  const double scale = e1.squaredNorm() * e2.squaredNorm();
+  if (!(cross.squaredNorm() > 1e-12 * scale)) return Vec3::Zero();
+  return cross.normalized();
+}
+
 }  // namespace
 
 ClosestPointFinder::ClosestPointFinder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -145,7 +154,7 @@ StatusOr<ClosestPointFinder> ClosestPointFinder::build(const Surface& surface) {
     impl->tree_of[t] = uint32_t(impl->ids.size());
     impl->ids.push_back(t);
     const Vec3 a = surface.corner(t, 0), b = surface.corner(t, 1), c = surface.corner(t, 2);
-    impl->corners_of.push_back({a, b, c, (b - a).cross(c - a).normalized()});
+    impl->corners_of.push_back({a, b, c, trusted_normal(a, b, c)});
   }
   impl->positions = surface.positions;
   impl->corners = surface.triangles;
