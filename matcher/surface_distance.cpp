@@ -1,8 +1,7 @@
 // Surface-to-surface distances (see surface_distance.h): exact point-to-triangle distances
 // with matcher/closest_point's bounding volume hierarchy, nearest cloud points with a nanoflann
-// k-d tree, and
-// area-weighted samples drawn by the square-root warp of Osada, Funkhouser, Chazelle and
-// Dobkin, "Shape distributions" (ACM TOG 2002, eq. 1).
+// k-d tree, and area-weighted samples drawn by the square-root warp of Osada, Funkhouser,
+// Chazelle and Dobkin, "Shape distributions" (ACM TOG 2002, eq. 1).
 #include "matcher/surface_distance.h"
 
 #include <algorithm>
