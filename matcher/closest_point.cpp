@@ -126,6 +126,8 @@ ClosestPointFinder& ClosestPointFinder::operator=(ClosestPointFinder&&) noexcept
 ClosestPointFinder::~ClosestPointFinder() = default;
 
 StatusOr<ClosestPointFinder> ClosestPointFinder::build(const Surface& surface) {
+  if (surface.triangle_count() >= (size_t(1) << 31))
+    return invalid_argument("closest points: 2^31 triangles or more");
   auto impl = std::make_unique<Impl>();
   const size_t nv = surface.vertex_count();
   std::vector<BuildItem> items;
@@ -144,8 +146,6 @@ StatusOr<ClosestPointFinder> ClosestPointFinder::build(const Surface& surface) {
   }
   if (items.empty())
     return invalid_argument("closest points: the surface has no triangle of positive area");
-  if (items.size() >= (size_t(1) << 31))
-    return invalid_argument("closest points: more than 2^31 triangles");
   impl->nodes.reserve(2 * (items.size() / kLeafTriangles + 1));
   build_node(items, 0, uint32_t(items.size()), impl->nodes);
   impl->tree_of.assign(surface.triangle_count(), UINT32_MAX);
