@@ -1973,8 +1973,8 @@ bool under_fit_cap(const Surface& s, std::span<const uint32_t> tris) {
 std::shared_ptr<const DeformedImages> Planner::fit_deformation(
     std::span<const uint32_t> tris, std::span<const std::vector<uint32_t>> parts,
     std::span<const match::RigidTransform> motions) const {
+  if (!under_fit_cap(R_, tris)) return nullptr;
   const match::Patch local = match::local_patch(R_, tris);
-  if (local.vertex_ids.size() > kMaxFittedVertices) return nullptr;
   auto images = std::make_shared<DeformedImages>();
   images->to_local.assign(R_.vertex_count(), kNone);
   for (uint32_t l = 0; l < local.vertex_ids.size(); ++l) images->to_local[local.vertex_ids[l]] = l;
@@ -2050,9 +2050,9 @@ std::vector<PatchInfo> Planner::component_patches(bool deformed, bool* deforming
     if (deforming && under_fit_cap(R_, tris)) *deforming = true;
     if (tris.size() < 2 * kRegionTriangles) {
       const uint32_t seed = tris[0];
-      const std::vector<uint32_t> whole[1] = {tris};
-      add(std::move(tris), seed, fit->transform,
-          deformed ? fit_deformation(whole[0], whole, {&fit->transform, 1}) : nullptr);
+      std::shared_ptr<const DeformedImages> images;
+      if (deformed) images = fit_deformation(tris, {&tris, 1}, {&fit->transform, 1});
+      add(std::move(tris), seed, fit->transform, std::move(images));
       continue;
     }
     match::IcpOptions local = icp;
@@ -2113,7 +2113,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
       stats_ = fresh;
       reset_plan();
       const auto start = std::chrono::steady_clock::now();
-      patches_ = component_patches(deformed, &deforming);
+      patches_ = component_patches(deformed, deformed ? nullptr : &deforming);
       stats_.match_seconds = seconds_since(start);
       stats_.matched_patches = uint32_t(patches_.size());
       MC_ASSIGN_OR_RETURN(auto candidate, plan());
