@@ -17,6 +17,7 @@ add_library(mc_codec
   label_coder.cpp
   region_flood.cpp
   residual_coder.cpp
+  reuse_split.cpp
   seam_fill.cpp
   seam_strip.cpp
   encoder.cpp

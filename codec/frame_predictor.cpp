@@ -388,7 +388,12 @@ class Planner {
   Status fit_offsets(int iterations);    // normal residuals fitted to the new vertices
   void toward_prediction(std::span<const double> target, std::span<const double> slack,
                          std::span<const Vec3> moved, std::span<const Vec3> dir);
-  StatusOr<DecodedFrame> decode_reuse() const;
+  // The reused region as the decoder rebuilds it, with the splits of split_targets_
+  // (refine_reuse()) in plan_.splits.
+  StatusOr<DecodedFrame> decode_reuse();
+  // Places a split at each target still inside the reuse (codec/reuse_split.h): plan_.splits,
+  // the region split in place, a_origin_ and split_parent_.
+  Status refine_reuse(Mesh& reused);
   Status cover(const DecodedFrame& reused);
   bool clean_remainder();
   // What the seam (codec/seam_zipper.h) needs of the plan.
@@ -424,9 +429,23 @@ class Planner {
   // Marks the reference vertices of `canonical` and their neighbours tight; true if any was
   // not.
   bool tighten_around(std::span<const uint32_t> canonical);
-  // `fraction`: of the bound (far_fraction: 0.95 in the first rounds, then 0.7).
-  StatusOr<std::vector<uint32_t>> far_reused_vertices(const DecodedFrame& decoded,
-                                                      double fraction) const;
+  // A point of the new frame inside the reused region that the decoded frame should pass
+  // through: decode_reuse() splits the triangle descended from `reference_triangle` nearest to
+  // it (spec/MATCHING.md "Splits inside the reuse").
+  struct SplitTarget {
+    uint32_t reference_triangle = 0;
+    Vec3 at = Vec3::Zero();
+    double distance = 0;  // of the place from the other surface (the farthest goes first)
+  };
+  // The places where a decoded plan and the new frame are more than `fraction` x the bound
+  // apart (far_fraction: 0.95 in the first rounds, then 0.7): the reused vertices (canonical)
+  // around each, and where a place lies inside the reuse within kSplitReach x the bound, a
+  // split target instead (`unsplit`: the reused vertices of the others).
+  struct FarPlaces {
+    std::vector<uint32_t> reused, unsplit;
+    std::vector<SplitTarget> splits;
+  };
+  StatusOr<FarPlaces> far_places(const DecodedFrame& decoded, double fraction) const;
 
   const DecodedFrame& ref_;
   const Mesh& frame_;
@@ -446,6 +465,25 @@ class Planner {
   std::vector<match::AreaSample> t_samples_;           // of the new frame, for the check
   std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
   std::vector<Triangle> a_triangles_;                  // its triangles (canonical indices)
+  std::vector<uint32_t> a_origin_;  // per triangle of the reused region: its reference triangle
+  std::vector<SplitTarget> split_targets_;  // of the current plan_once
+  // New-frame vertices that cover() found inside the reuse's footprint but more than the
+  // cover tolerance (and at most kSplitReach x the bound) from it: islands of remainder the
+  // seam could not reach, split instead.
+  std::vector<SplitTarget> island_targets_;
+  std::vector<uint32_t> split_parent_;  // per split vertex: a reference vertex beside it
+  // Reused and split vertices: the canonical indices of the reused region as decoded.
+  uint32_t region_vertex_count() const {
+    return uint32_t(layout_.vertices.size() + split_parent_.size());
+  }
+  // The reference vertex of a canonical index (a split vertex: the one beside it).
+  uint32_t reference_vertex(uint32_t canonical) const {
+    const size_t n = layout_.vertices.size();
+    return canonical < n ? layout_.vertices[canonical] : split_parent_[canonical - n];
+  }
+  // Adds the targets of a check over the bound, at most kSplitsPerTriangle per reference
+  // triangle and kSplitShare of the reused triangles in all; true if one was added.
+  bool add_split_targets(std::span<const SplitTarget> targets);
   double step_ = 0, tol_ = 0, diag_ = 0;
   // The distance above which the check measures a triangle on the fine grid and climbs to its
   // peaks (kRefineFraction of the bound).
@@ -466,6 +504,11 @@ class Planner {
 // tessellation of the same surface, and the two differ between their vertices by the sum of
 // their chord errors even where every vertex lies on the other surface.
 constexpr double kCoverFactor = 2.0;
+// A far place inside the reuse and within this many times the bound of the new frame is split
+// (codec/reuse_split.h) before its reuse is dropped; farther, the new frame is new surface
+// there (on tvmc-collision frames 19-24 the fillet that spreads over the slab, 4-20x the bound
+// off the reference), which a vertex on it would not bring the reused triangles near.
+constexpr double kSplitReach = 3.0;
 // The decoded plan's Hausdorff distance is measured, both ways, on every triangle's corners,
 // edge midpoints and centroid (largest_grid_distance()) and on kCheckSamples area-weighted
 // samples (the samples of match::surface_distance() for the same seeds, but measured from
@@ -1123,15 +1166,150 @@ void Planner::toward_prediction(std::span<const double> target, std::span<const 
   }
 }
 
-StatusOr<DecodedFrame> Planner::decode_reuse() const {
+StatusOr<DecodedFrame> Planner::decode_reuse() {
   PredictedFrame reuse_only = plan_;
+  reuse_only.splits.clear();
   reuse_only.remainder.clear();
   reuse_only.weld_radius = 0;
   reuse_only.weld_exceptions.clear();
   reuse_only.derived_fill = false;  // the last round's fill would close the region's holes
   reuse_only.strip_triangles = 0;
   reuse_only.strip.clear();
-  return reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28);
+  MC_ASSIGN_OR_RETURN(
+      DecodedFrame reused,
+      reconstruct_predicted(ref_, reuse_only, settings_.quantization_bits, uint64_t(1) << 28));
+  MC_RETURN_IF_ERROR(refine_reuse(reused.mesh));
+  return reused;
+}
+
+// Splits inside the reuse (spec/MATCHING.md "Splits inside the reuse"). A reference triangle
+// takes at most this many targets in a plan, and a plan at most kSplitShare of its reused
+// triangles' count, in at most kSplitPasses checks over the bound.
+constexpr int kSplitsPerTriangle = 3;
+constexpr double kSplitShare = 0.125;
+constexpr int kSplitPasses = 4;
+// A target whose projection onto its triangle has a barycentric weight below this splits the
+// edge opposite that corner (the crease it crosses lies along the edge), else the centroid.
+constexpr double kEdgeSplitWeight = 0.2;
+
+bool Planner::add_split_targets(std::span<const SplitTarget> targets) {
+  size_t reused = 0;
+  for (uint32_t l : plan_.labels) reused += l != 0;
+  const size_t cap = size_t(kSplitShare * double(reused));
+  // The farthest target of each reference triangle, farthest first.
+  std::vector<SplitTarget> best;
+  {
+    std::vector<SplitTarget> sorted(targets.begin(), targets.end());
+    std::stable_sort(sorted.begin(), sorted.end(), [](const SplitTarget& a, const SplitTarget& b) {
+      return a.reference_triangle != b.reference_triangle
+                 ? a.reference_triangle < b.reference_triangle
+                 : a.distance > b.distance;
+    });
+    for (const SplitTarget& t : sorted)
+      if (best.empty() || best.back().reference_triangle != t.reference_triangle) best.push_back(t);
+    std::stable_sort(best.begin(), best.end(), [](const SplitTarget& a, const SplitTarget& b) {
+      return a.distance > b.distance;
+    });
+  }
+  std::unordered_map<uint32_t, int> per_triangle;
+  for (const SplitTarget& t : split_targets_) ++per_triangle[t.reference_triangle];
+  bool added = false;
+  for (const SplitTarget& t : best) {
+    if (split_targets_.size() >= cap) break;
+    int& n = per_triangle[t.reference_triangle];
+    if (n >= kSplitsPerTriangle) continue;
+    ++n;
+    split_targets_.push_back(t);
+    added = true;
+  }
+  return added;
+}
+
+Status Planner::refine_reuse(Mesh& reused) {
+  plan_.splits.clear();
+  split_parent_.clear();
+  a_origin_.clear();
+  for (uint32_t f = 0; f < plan_.labels.size(); ++f)
+    if (plan_.labels[f]) a_origin_.push_back(f);
+  if (split_targets_.empty()) return Status();
+  // The region's boundary vertices: an edge between two of them is not split (the seam
+  // snaps onto both).
+  std::vector<uint8_t> on_boundary(reused.vertex_count(), 0);
+  {
+    std::unordered_set<uint64_t> directed;
+    for (const Triangle& t : reused.triangles)
+      for (int k = 0; k < 3; ++k) directed.insert(edge_key(t[size_t(k)], t[size_t((k + 1) % 3)]));
+    for (const Triangle& t : reused.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+        if (!directed.count(edge_key(b, a))) on_boundary[a] = on_boundary[b] = 1;
+      }
+  }
+  std::unordered_map<uint32_t, std::vector<uint32_t>> descendants;  // reference -> region
+  for (const SplitTarget& t : split_targets_) descendants.emplace(t.reference_triangle, 0);
+  for (uint32_t i = 0; i < a_origin_.size(); ++i)
+    if (auto it = descendants.find(a_origin_[i]); it != descendants.end()) it->second.push_back(i);
+  const uint32_t reused_n = uint32_t(layout_.vertices.size());
+  ReuseRefiner refiner(reused);
+  // By reference triangle, so that the splits' triangles mostly ascend (their differences are
+  // what the Splits field codes).
+  std::vector<SplitTarget> ordered = split_targets_;
+  std::stable_sort(ordered.begin(), ordered.end(), [](const SplitTarget& a, const SplitTarget& b) {
+    return a.reference_triangle < b.reference_triangle;
+  });
+  for (const SplitTarget& target : ordered) {
+    std::vector<uint32_t>& mine = descendants[target.reference_triangle];
+    if (mine.empty()) continue;  // no longer reused
+    // The descendant nearest to the target, and where the target projects onto it.
+    uint32_t f = mine[0];
+    match::TriangleProjection best;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (uint32_t g : mine) {
+      const Triangle& t = reused.triangles[g];
+      const Vec3 a = to_eigen(reused.positions[t[0]]), b = to_eigen(reused.positions[t[1]]),
+                 c = to_eigen(reused.positions[t[2]]);
+      const match::TriangleProjection pr = match::project_on_triangle(target.at, a, b, c);
+      const double d2 = (pr.point(a, b, c) - target.at).squaredNorm();
+      if (d2 < best_d2) best = pr, best_d2 = d2, f = g;
+    }
+    const Triangle t = reused.triangles[f];
+    const double w[3] = {1.0 - best.u - best.v, best.u, best.v};
+    const int k = int(std::min_element(w, w + 3) - w);
+    uint8_t kind = 0;
+    if (w[k] < kEdgeSplitWeight) {
+      const uint32_t a = t[size_t((k + 1) % 3)], b = t[size_t((k + 2) % 3)];
+      if (!(on_boundary[a] && on_boundary[b])) kind = uint8_t((k + 1) % 3 + 1);
+    }
+    auto place = refiner.place(f, kind);
+    if (!place.ok() && kind != 0) kind = 0, place = refiner.place(f, 0);
+    if (!place.ok()) continue;
+    const Vec3 base(place->base[0], place->base[1], place->base[2]);
+    const Vec3 normal(place->normal[0], place->normal[1], place->normal[2]);
+    const Vec3 on_frame = t_finder_->closest(base).point;
+    const double along = normal.dot(on_frame - base);
+    // A base whose nearest point of the new frame lies farther than the reach is not where
+    // the target is (the frame folds back there): no split.
+    if (!(std::abs(along) <= kSplitReach * options_.max_error * diag_)) continue;
+    const double steps = along / step_;
+    const ReuseSplit split{f, kind, int32_t(std::lround(steps))};
+    const uint32_t across = place->across;
+    const uint32_t first_new = uint32_t(reused.triangles.size());
+    MC_RETURN_IF_ERROR(refiner.apply(split, step_));
+    plan_.splits.push_back(split);
+    const uint32_t corner = t[size_t(kind == 0 ? 0 : kind - 1)];
+    split_parent_.push_back(corner < reused_n ? layout_.vertices[corner]
+                                              : split_parent_[corner - reused_n]);
+    // The new triangles: the first descends from f's reference triangle, the second from the
+    // other triangle's (an edge split) or f's again.
+    a_origin_.push_back(target.reference_triangle);
+    mine.push_back(first_new);
+    const uint32_t second = kind == 0 ? target.reference_triangle : a_origin_[across];
+    a_origin_.push_back(second);
+    if (auto it = descendants.find(second); it != descendants.end())
+      it->second.push_back(first_new + 1);
+  }
+  stats_.reuse_splits = uint32_t(plan_.splits.size());
+  return Status();
 }
 
 // A seam triangle facing away from the new frame is a fold. Where the reused boundary pokes past
@@ -1186,13 +1364,9 @@ std::vector<uint32_t> Planner::reused_under_folds(const Mesh& reused) const {
   std::sort(hit.begin(), hit.end());
   hit.erase(std::unique(hit.begin(), hit.end()), hit.end());
   std::vector<uint32_t> out;
-  uint32_t i = 0;  // a_triangles_ holds the labelled reference triangles in order
-  size_t next = 0;
-  for (uint32_t f = 0; f < plan_.labels.size() && next < hit.size(); ++f) {
-    if (!plan_.labels[f]) continue;
-    if (i == hit[next]) out.push_back(f), ++next;
-    ++i;
-  }
+  for (uint32_t i : hit) out.push_back(a_origin_[i]);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
@@ -1226,11 +1400,16 @@ Status Planner::cover(const DecodedFrame& reused) {
     return !boundary_edges.count(edge_key(t[size_t(k)], t[size_t((k + 1) % 3)]));
   };
   std::vector<uint8_t> covered(T_.vertex_count(), 0);
+  island_targets_.clear();
+  const double reach = kSplitReach * options_.max_error * diag_;
   for (uint32_t v = 0; v < T_.vertex_count(); ++v) {
     if (t_irregular_[v]) continue;
     const Vec3& p = T_.positions[v];
     const auto hit = a_finder_->closest(p);
-    covered[v] = hit.distance <= kCoverFactor * tol_ && inside(p, hit.triangle);
+    const bool in = inside(p, hit.triangle);
+    covered[v] = hit.distance <= kCoverFactor * tol_ && in;
+    if (!covered[v] && in && hit.distance <= reach && options_.reuse_splits)
+      island_targets_.push_back({a_origin_[hit.triangle], p, hit.distance});
   }
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     const match::Tri& t = T_.triangles[f];
@@ -1659,48 +1838,65 @@ void Planner::refine_seam(Mesh& rem, std::vector<uint32_t>& weld, const Mesh& re
   }
 }
 
-// Reused vertices (canonical indices) of the decoded triangles where the decoded frame and the
-// new frame are more than `fraction` x the bound apart, from either side.
-StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame& decoded,
-                                                             double fraction) const {
+// The places where the decoded frame and the new frame are more than `fraction` x the bound
+// apart, from either side, as far_places() reports them.
+StatusOr<Planner::FarPlaces> Planner::far_places(const DecodedFrame& decoded,
+                                                 double fraction) const {
   const double limit = fraction * options_.max_error * diag_;
-  const uint32_t reused_n = uint32_t(layout_.vertices.size());
+  const double reach = kSplitReach * options_.max_error * diag_;
+  const uint32_t region_n = region_vertex_count();
+  const uint32_t region_triangles = uint32_t(a_triangles_.size());
+  const bool splits = options_.reuse_splits;
   const Surface D = match::surface_from_arrays(decoded.mesh.positions, decoded.mesh.triangles);
-  std::vector<uint32_t> far;
-  auto add_reused = [&](const match::Tri& t) {
+  FarPlaces far;
+  auto add_reused = [&](const match::Tri& t, bool split) {
     for (uint32_t v : t)
-      if (v < reused_n) far.push_back(v);
+      if (v < region_n) {
+        far.reused.push_back(v);
+        if (!split) far.unsplit.push_back(v);
+      }
   };
   // The fine grid on every triangle: the sampled check finds places between the coarse
   // grid's points of a reused triangle (tvmc-collision: 1.3e-3 inside a triangle whose
   // corners, edge midpoints and centroid are within the bound), and a place it finds but
   // this search does not is never dropped. Measured in parallel, collected in order.
-  std::vector<uint8_t> is_far(D.triangle_count(), 0);
+  std::vector<TrianglePeak> peak(D.triangle_count());
   parallel_ranges(
       D.triangle_count(), thread_count(options_.match.threads),
       [&](size_t begin, size_t end) {
         Hint last;
         for (size_t f = begin; f < end; ++f) {
           const match::Tri& t = D.triangles[f];
-          is_far[f] = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
-                                       *t_finder_, kSeamGrid, refine_above(), limit, last)
-                          .distance > limit;
+          peak[f] = measure_triangle(D.positions[t[0]], D.positions[t[1]], D.positions[t[2]],
+                                     *t_finder_, kSeamGrid, refine_above(), limit, last);
         }
       },
       64);
   for (uint32_t f = 0; f < D.triangle_count(); ++f) {
     const match::Tri& t = D.triangles[f];
-    if (!is_far[f]) continue;
-    if (t[0] < reused_n || t[1] < reused_n || t[2] < reused_n) {
-      add_reused(t);
+    if (!(peak[f].distance > limit)) continue;
+    if (f < region_triangles) {  // a reused triangle
+      const bool split = splits && peak[f].distance <= reach;
+      if (split)
+        far.splits.push_back(
+            {a_origin_[f], t_finder_->closest(peak[f].point).point, peak[f].distance});
+      add_reused(t, split);
+    } else if (t[0] < region_n || t[1] < region_n || t[2] < region_n) {
+      add_reused(t, false);
     } else {  // a part of a split seam triangle: the reuse nearest to it
-      add_near((D.positions[t[0]] + D.positions[t[1]] + D.positions[t[2]]) / 3.0, far);
+      const size_t before = far.reused.size();
+      add_near((D.positions[t[0]] + D.positions[t[1]] + D.positions[t[2]]) / 3.0, far.reused);
+      far.unsplit.insert(far.unsplit.end(), far.reused.begin() + ptrdiff_t(before),
+                         far.reused.end());
     }
   }
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder d_finder, match::ClosestPointFinder::build(D));
   auto check = [&](const Vec3& p) {
     const auto hit = d_finder.closest(p);
-    if (hit.distance > limit) add_reused(D.triangles[hit.triangle]);
+    if (!(hit.distance > limit)) return;
+    const bool split = splits && hit.triangle < region_triangles && hit.distance <= reach;
+    if (split) far.splits.push_back({a_origin_[hit.triangle], p, hit.distance});
+    add_reused(D.triangles[hit.triangle], split);
   };
   for (uint32_t v = 0; v < T_.vertex_count(); ++v) check(T_.positions[v]);
   // The new frame's triangles on the check's grids (largest_grid_distance()): a place the
@@ -1712,21 +1908,23 @@ StatusOr<std::vector<uint32_t>> Planner::far_reused_vertices(const DecodedFrame&
   for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
     const match::Tri& t = T_.triangles[f];
     const Vec3 &a = T_.positions[t[0]], &b = T_.positions[t[1]], &c = T_.positions[t[2]];
-    const TrianglePeak peak =
+    const TrianglePeak pk =
         measure_triangle(a, b, c, d_finder, kGrid, refine_above(), limit, last_on_d);
-    if (peak.distance <= limit) continue;
-    check(peak.point);
+    if (pk.distance <= limit) continue;
+    check(pk.point);
     for_grid_points(a, b, c, kSeamGrid, check);
   }
-  std::sort(far.begin(), far.end());
-  far.erase(std::unique(far.begin(), far.end()), far.end());
+  for (std::vector<uint32_t>* list : {&far.reused, &far.unsplit}) {
+    std::sort(list->begin(), list->end());
+    list->erase(std::unique(list->begin(), list->end()), list->end());
+  }
   return far;
 }
 
 bool Planner::tighten_around(std::span<const uint32_t> canonical) {
   bool changed = false;
   for (uint32_t c : canonical) {
-    const uint32_t v = layout_.vertices[c];
+    const uint32_t v = reference_vertex(c);
     for (uint32_t t : r_vt_.of(v))
       for (uint32_t w : R_.triangles[t])
         if (!tight_[w]) tight_[w] = 1, changed = true;
@@ -1751,7 +1949,7 @@ match::UnionFind Planner::vertex_connected(std::span<const uint32_t> labels) con
 
 void Planner::drop_around(std::span<const uint32_t> canonical, bool whole_components) {
   std::vector<uint32_t> ref_vertices;
-  for (uint32_t c : canonical) ref_vertices.push_back(layout_.vertices[c]);
+  for (uint32_t c : canonical) ref_vertices.push_back(reference_vertex(c));
   if (whole_components) {
     match::UnionFind uf = vertex_connected(plan_.labels);
     std::vector<uint8_t> drop(R_.triangle_count(), 0);
@@ -1795,7 +1993,7 @@ void Planner::drop_far(std::span<const uint32_t> canonical) {
   std::map<int, std::vector<uint32_t>> by_rings;
   std::vector<FarDrop> now;
   for (uint32_t c : canonical) {
-    const uint32_t v = layout_.vertices[c];
+    const uint32_t v = reference_vertex(c);
     const Vec3& p = R_.positions[v];
     int rings = 1;
     for (const FarDrop& d : far_drops_)
@@ -2077,6 +2275,9 @@ void Planner::reset_plan() {
   seam_ = Seam();
   a_finder_.reset();
   a_triangles_.clear();
+  a_origin_.clear();
+  split_targets_.clear();
+  split_parent_.clear();
   seam_failure_.clear();
 }
 
@@ -2201,6 +2402,8 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
   tight_.assign(R_.vertex_count(), 0);
   int tightenings = 0;
   int fold_fixes = 0;
+  int split_passes = 0, island_passes = 0;
+  split_targets_.clear();
   // A seam that cannot be closed loses the reuse around the trouble and the frame is planned
   // again; the first max_seam_repairs times that spends no round. Out of both, the reuse goes
   // by whole components.
@@ -2228,6 +2431,14 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     if (!zip_seam(seam_in, seam_)) {
       seam_failure_ = seam_.failure;
       if (seam_.trouble.empty()) break;
+      // Islands of the remainder inside the reuse that the seam cannot reach are split
+      // instead, where they are near it (no round spent; spec/MATCHING.md "Splits inside the
+      // reuse").
+      if (island_passes < kSplitPasses && add_split_targets(island_targets_)) {
+        ++island_passes;
+        --round;
+        continue;
+      }
       repair_seam(seam_.trouble, round);
       continue;
     }
@@ -2273,7 +2484,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
     const std::vector<uint32_t> pinched = pinched_vertices(decoded.mesh.triangles);
     if (irregular.size() > t_irregular_edge_vertices_ || pinched.size() > t_pinched_count_) {
       std::vector<uint32_t> near;
-      const uint32_t reused_n = uint32_t(layout_.vertices.size());
+      const uint32_t reused_n = region_vertex_count();
       std::vector<uint32_t> trouble = irregular;
       trouble.insert(trouble.end(), pinched.begin(), pinched.end());
       for (uint32_t v : trouble) {
@@ -2307,19 +2518,30 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
       // Drop the reuse where the two surfaces are far apart (the remainder takes it) and plan
       // again; the last round gives up.
       if (round + 1 < options_.max_rounds) {
-        MC_ASSIGN_OR_RETURN(std::vector<uint32_t> far,
-                            far_reused_vertices(decoded, far_fraction(round, broad)));
+        MC_ASSIGN_OR_RETURN(FarPlaces far, far_places(decoded, far_fraction(round, broad)));
         // First the fit there tightens and its residuals go back to rounding (no round spent,
         // once per place).
-        if (tightenings < kMaxTightenings && tighten_around(far)) {
+        if (tightenings < kMaxTightenings && tighten_around(far.reused)) {
           ++tightenings;
           tightened_ = true;
           --round;
           continue;
         }
-        if (!far.empty()) {
+        // Then the places inside the reuse are split (no round spent where nothing is
+        // dropped), and the reuse around the others dropped.
+        if (split_passes < kSplitPasses && add_split_targets(far.splits)) {
+          ++split_passes;
           seam_failure_ = kOverBound;
-          drop_far(far);
+          if (far.unsplit.empty()) {
+            --round;
+            continue;
+          }
+          drop_far(far.unsplit);
+          continue;
+        }
+        if (!far.reused.empty()) {
+          seam_failure_ = kOverBound;
+          drop_far(far.reused);
           continue;
         }
       }

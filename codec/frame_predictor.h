@@ -110,6 +110,10 @@ struct PredictorOptions {
   // The remainder triangles that touch the reused region are coded as a strip against the
   // decoded vertices (format 1.5, codec/seam_strip.h) where that makes the payload smaller.
   bool coded_strip = true;
+  // Where the decoded frame stays too far from the new frame inside the reused region, a
+  // reused edge or triangle is split with a vertex moved onto the new surface (format 1.8,
+  // codec/reuse_split.h) before the reuse there is dropped.
+  bool reuse_splits = true;
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
 
@@ -127,6 +131,7 @@ struct PredictorStats {
   uint32_t remainder_triangles = 0;  // new-frame triangles coded in the remainder
   uint32_t seam_triangles = 0;
   uint32_t seam_splits = 0;          // new vertices splitting seam triangles off the surface
+  uint32_t reuse_splits = 0;         // new vertices splitting reused triangles (format 1.8)
   bool derived_fill = false;         // the fill is left to the decoder's fill rule (format 1.4)
   uint32_t strip_triangles = 0;      // remainder triangles coded as the strip (format 1.5)
   uint32_t rounds = 0;

@@ -30,13 +30,15 @@ constexpr int kZstdLevel = 19;
 // remainder. Bit 3 (since 1.5): a Strip field before the remainder (codec/seam_strip.h). Bit 4
 // (since 1.6): the labels are range-coded by their neighbours (codec/label_coder.h) instead of
 // zstd-compressed runs. Bit 5 (since 1.7): the labels are which triangles are reused and the
-// seeds of a flood over them (codec/region_flood.h). Bits 6-7 are reserved.
+// seeds of a flood over them (codec/region_flood.h). Bit 6 (since 1.8): a Splits field after
+// the residuals (codec/reuse_split.h). Bit 7 is reserved.
 constexpr uint8_t kFlagRangeCodedResiduals = 0x01;
 constexpr uint8_t kFlagPositionWelds = 0x02;
 constexpr uint8_t kFlagDerivedFill = 0x04;
 constexpr uint8_t kFlagCodedStrip = 0x08;
 constexpr uint8_t kFlagContextLabels = 0x10;
 constexpr uint8_t kFlagFloodLabels = 0x20;
+constexpr uint8_t kFlagReuseSplits = 0x40;
 // Labels are coded by their neighbours (codec/label_coder.h) only where that saves at least a
 // byte per this many reference triangles: decoding them costs 11-18 ns a triangle here
 // (tvmc-collision, 5.9k triangles a frame: 64-106 us, `bench_residuals` column "lab dec",
@@ -56,6 +58,7 @@ uint8_t known_flags(uint16_t minor) {
   if (minor >= kMinorCodedStrip) known |= kFlagCodedStrip;
   if (minor >= kMinorContextLabels) known |= kFlagContextLabels;
   if (minor >= kMinorFloodLabels) known |= kFlagFloodLabels;
+  if (minor >= kMinorReuseSplits) known |= kFlagReuseSplits;
   return known;
 }
 
@@ -441,7 +444,8 @@ Status check_payload_flags(uint8_t flags, uint16_t stream_minor, uint16_t decode
         {kFlagDerivedFill, "a derived fill", kMinorDerivedFill},
         {kFlagCodedStrip, "a coded strip", kMinorCodedStrip},
         {kFlagContextLabels, "context-coded labels", kMinorContextLabels},
-        {kFlagFloodLabels, "labels by a flood", kMinorFloodLabels}};
+        {kFlagFloodLabels, "labels by a flood", kMinorFloodLabels},
+        {kFlagReuseSplits, "reuse splits", kMinorReuseSplits}};
     for (const Bit& b : kBits)
       if ((flags & ~allowed & b.flag) != 0)
         return corrupt_stream(std::string("predicted frame: ") + b.what + " in a format 1." +
@@ -860,6 +864,7 @@ StatusOr<PatchMotion> quantize_motion(const std::array<double, 9>& r,
 
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload) {
   const uint8_t flags = payload.empty() ? 0 : payload[0];
+  if ((flags & kFlagReuseSplits) != 0) return kMinorReuseSplits;
   if ((flags & kFlagFloodLabels) != 0) return kMinorFloodLabels;
   if ((flags & kFlagContextLabels) != 0) return kMinorContextLabels;
   if ((flags & kFlagCodedStrip) != 0) return kMinorCodedStrip;
@@ -890,6 +895,10 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
                             " strip triangles in " + std::to_string(frame.strip.size()) + " bytes");
   const ReusedRegion region = reused_region(reference, frame.labels);
   const ReuseLayout& layout = region.layout;
+  if (frame.splits.size() > region.triangles.size())
+    return invalid_argument("predicted frame: " + std::to_string(frame.splits.size()) +
+                            " splits of " + std::to_string(region.triangles.size()) +
+                            " reused triangles");
   std::vector<uint32_t> first;
   std::vector<uint8_t> count;
   uint64_t total = 0;
@@ -942,7 +951,8 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
                    (frame.weld_radius != 0 ? kFlagPositionWelds : 0) |
                    (frame.derived_fill ? kFlagDerivedFill : 0) |
                    (frame.strip_triangles != 0 ? kFlagCodedStrip : 0) |
-                   (context_labels ? kFlagContextLabels : 0) | (flooded ? kFlagFloodLabels : 0)));
+                   (context_labels ? kFlagContextLabels : 0) | (flooded ? kFlagFloodLabels : 0) |
+                   (frame.splits.empty() ? 0 : kFlagReuseSplits)));
   w.put_varint(frame.patches.size());
   for (const PatchMotion& p : frame.patches) {
     w.put_u8(uint8_t(p.mode));
@@ -963,6 +973,15 @@ StatusOr<std::vector<uint8_t>> serialize_predicted_frame(const PredictedFrame& f
     fmt::ByteWriter res;
     for (int64_t d : deltas) res.put_svarint(d);
     MC_RETURN_IF_ERROR(put_section(w, res.bytes()));
+  }
+  if (!frame.splits.empty()) {
+    const std::vector<uint8_t> coded = encode_reuse_splits(frame.splits);
+    if (frame.splits.size() > kSplitsPerByte * (coded.size() + 1))
+      return invalid_argument("predicted frame: " + std::to_string(frame.splits.size()) +
+                              " splits in " + std::to_string(coded.size()) + " bytes");
+    w.put_varint(frame.splits.size());
+    w.put_varint(coded.size());
+    w.put_bytes(coded);
   }
   if (frame.weld_radius != 0) {
     w.put_varint(frame.weld_radius);
@@ -1077,6 +1096,26 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
   } else {
     MC_RETURN_IF_ERROR(decode_zstd_residuals(r, total, predictor, frame.residuals));
   }
+  if ((flags & kFlagReuseSplits) != 0) {
+    MC_ASSIGN_OR_RETURN(const uint64_t split_count, r.read_varint());
+    if (split_count == 0 || split_count > region.triangles.size())
+      return corrupt_stream("predicted frame: " + std::to_string(split_count) + " splits of " +
+                            std::to_string(region.triangles.size()) + " reused triangles");
+    if (split_count > max_elements)
+      return limit_exceeded("predicted frame: " + std::to_string(split_count) +
+                            " splits, more than " + std::to_string(max_elements));
+    MC_ASSIGN_OR_RETURN(const uint64_t size, r.read_varint());
+    if (size > r.remaining())
+      return corrupt_stream("predicted frame: splits of " + std::to_string(size) +
+                            " bytes run past the payload");
+    if (split_count > kSplitsPerByte * (size + 1))
+      return corrupt_stream("predicted frame: " + std::to_string(split_count) + " splits in " +
+                            std::to_string(size) + " bytes");
+    MC_ASSIGN_OR_RETURN(auto coded, r.read_bytes(size));
+    auto splits = decode_reuse_splits(coded, uint32_t(split_count));
+    if (!splits.ok()) return splits.status().with_context("predicted frame");
+    frame.splits = std::move(*splits);
+  }
   if ((flags & kFlagPositionWelds) != 0) {
     MC_ASSIGN_OR_RETURN(const uint64_t radius, r.read_varint());
     if (radius == 0 || radius > kMaxWeldRadius)
@@ -1093,7 +1132,7 @@ StatusOr<PredictedFrame> parse_payload(std::span<const uint8_t> payload, const M
     for (WeldException& e : frame.weld_exceptions) {
       MC_ASSIGN_OR_RETURN(const uint64_t gap, r.read_varint());
       MC_ASSIGN_OR_RETURN(const uint64_t value, r.read_varint());
-      if (gap >= (uint64_t(1) << 32) - next || value > layout.vertices.size())
+      if (gap >= (uint64_t(1) << 32) - next || value > layout.vertices.size() + frame.splits.size())
         return corrupt_stream("predicted frame: weld exception (gap " + std::to_string(gap) +
                               ", value " + std::to_string(value) + ") out of range");
       e.point = uint32_t(next + gap);
@@ -1241,7 +1280,18 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   }
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
   mesh.triangles = std::move(region.triangles);
-  const std::vector<uint64_t>& boundary = region.edges.boundary;
+  // The splits refine the reused region; the steps after them see it refined (its boundary
+  // is the same: no split touches it).
+  const ReusedEdges* edges = &region.edges;
+  ReusedEdges split_edges;
+  if (!frame.splits.empty()) {
+    if (Status st = apply_reuse_splits(mesh, frame.splits, step, max_elements); !st.ok())
+      return st.with_context("predicted frame");
+    split_edges = reused_edges(mesh.triangles, mesh.vertex_count());
+    edges = &split_edges;
+  }
+  const size_t region_vertices = mesh.positions.size();
+  const std::vector<uint64_t>& boundary = edges->boundary;
   MC_ASSIGN_OR_RETURN(std::vector<Triangle> remainder,
                       resolve_remainder(frame, mesh, boundary, step, max_elements, mesh.positions));
   const size_t fresh = mesh.positions.size() - reused;
@@ -1262,7 +1312,7 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   }
   std::vector<Triangle> fill;
   if (frame.derived_fill) {
-    MC_ASSIGN_OR_RETURN(fill, decoded_fill(mesh, reused, region.edges, boundary, remainder));
+    MC_ASSIGN_OR_RETURN(fill, decoded_fill(mesh, region_vertices, *edges, boundary, remainder));
     if (mesh.triangles.size() + remainder.size() + fill.size() > max_elements)
       return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
                             " triangles with the seam fill");

@@ -34,6 +34,7 @@
 #include "codec/keyframe_codec.h"
 #include "codec/mesh.h"
 #include "codec/region_flood.h"
+#include "codec/reuse_split.h"
 #include "format/container.h"
 
 namespace mc {
@@ -107,6 +108,12 @@ struct PredictedFrame {
   // by a flood. serialize_predicted_frame() codes the labels this way where it is smaller and
   // the flood gives back the labels exactly. A parsed payload has the seeds it was coded with.
   std::vector<RegionSeed> seeds;
+  // Splits of the reused triangles, applied in order after the residuals place the reused
+  // vertices (payload Flags bit 6, format 1.8, codec/reuse_split.h); each adds a vertex after
+  // the reused ones (before the remainder's) and two triangles after the reused ones. A welded
+  // remainder point may name a split vertex as it names a reused one (its canonical index
+  // continues the reused vertices'), though an encoder has no reason to.
+  std::vector<ReuseSplit> splits;
 };
 
 // The geometry both sides derive from the reference and the labels.
@@ -157,13 +164,19 @@ inline constexpr uint16_t kMinorCodedStrip = 5;
 inline constexpr uint16_t kMinorContextLabels = 6;
 // The first format minor version with labels by a flood from seeds (codec/region_flood.h).
 inline constexpr uint16_t kMinorFloodLabels = 7;
+// The first format minor version with splits of reused triangles (codec/reuse_split.h).
+inline constexpr uint16_t kMinorReuseSplits = 8;
+// A payload holds at most as many splits as it reuses triangles, and at most this many per
+// byte of its Splits field (plus as many): what a decoder allocates stays proportional to
+// the reference and to the payload.
+inline constexpr uint64_t kSplitsPerByte = 16;
 
 // The oldest format minor version whose decoders read `payload` (a serialized predicted
-// frame): 7 when its labels go by a flood from seeds, else 6 when they are coded by their
-// neighbours, else 5 when it has a coded strip,
-// else 4 when its seam fill is derived, else 3 when its remainder is welded by position, else 2
-// when its residuals are range-coded, else 1. The encoder
-// passes it to the container writer, which stamps the stream with the newest minor its frames need.
+// frame): 8 when it splits reused triangles, else 7 when its labels go by a flood from seeds, else
+// 6 when they are coded by their neighbours, else 5 when it has a coded strip, else 4 when its seam
+// fill is derived, else 3 when its remainder is welded by position, else 2 when its residuals are
+// range-coded, else 1. The encoder passes it to the container writer, which stamps the stream with
+// the newest minor its frames need.
 uint16_t predicted_payload_minor(std::span<const uint8_t> payload);
 
 // The rule for a payload's Flags byte (spec/FORMAT.md, "Flags") as a decoder of format

@@ -34,7 +34,7 @@ namespace mc::fmt {
 // that can hold it (1.0 without predicted frames, 1.1 with them, 1.2 to 1.7 when a payload needs
 // it: the codec's range-coded residuals, its remainders welded by position, its derived seam
 // fill, its coded strip, its labels coded by their neighbours, its labels by a flood).
-inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 7;
+inline constexpr uint16_t kFormatMajor = 1, kFormatMinor = 8;
 
 enum class FrameType : uint8_t {
   kKeyframe = 0,   // payload is one Draco-encoded mesh

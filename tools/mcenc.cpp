@@ -38,6 +38,7 @@ struct Options {
   std::string patches = "auto";
   bool errors = true;
   bool strip = true;
+  bool splits = true;
   bool deformed = true;
   double fps = 0.0;
   int threads = 0;
@@ -140,6 +141,7 @@ Status run(const Options& o) {
   po.matcher_reuse = o.patches != "components";
   po.same_connectivity = o.patches == "auto";
   po.coded_strip = o.strip;
+  po.reuse_splits = o.splits;
   po.deformed_reuse = o.deformed;
   MatcherPredictor predictor(po);
   if (!o.intra) eo.predictor = &predictor;
@@ -210,6 +212,7 @@ Status run(const Options& o) {
                             {"remainder_triangles", ps.remainder_triangles},
                             {"seam_triangles", ps.seam_triangles},
                             {"seam_splits", ps.seam_splits},
+                            {"reuse_splits", ps.reuse_splits},
                             {"derived_fill", ps.derived_fill},
                             {"strip_triangles", ps.strip_triangles},
                             {"reused_triangles", ps.reused_triangles},
@@ -311,6 +314,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("!--no-strip", o.strip,
                "keep the seam strip in the Draco remainder (no format 1.5 strip)");
+  app.add_flag("!--no-splits", o.splits,
+               "drop the reuse where it stays too far from the new frame instead of splitting "
+               "reused triangles there (no format 1.8 splits)");
   app.add_flag("!--no-deformed", o.deformed,
                "no second plan of a deforming component from its non-rigid fit (faster "
                "encoding of deforming surfaces, slightly larger streams)");

@@ -9,6 +9,7 @@ mc_add_test(NAME label_coder_test SOURCES label_coder_test.cpp LIBS mc_codec)
 mc_add_test(NAME region_flood_test SOURCES region_flood_test.cpp LIBS mc_codec)
 mc_add_test(NAME seam_fill_test SOURCES seam_fill_test.cpp LIBS mc_codec)
 mc_add_test(NAME seam_strip_test SOURCES seam_strip_test.cpp LIBS mc_codec)
+mc_add_test(NAME reuse_split_test SOURCES reuse_split_test.cpp LIBS mc_codec)
 if(MC_BUILD_MATCHER)
   mc_add_test(NAME predictor_test SOURCES predictor_test.cpp
     LIBS mc_predict mc_codec mc_matcher mc_corpus)

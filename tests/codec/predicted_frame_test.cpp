@@ -1,8 +1,9 @@
-// Predicted-frame payload (formats 1.1 to 1.7): syntax round trip with both residual codings
+// Predicted-frame payload (formats 1.1 to 1.8): syntax round trip with both residual codings
 // (zstd varints, range-coded), the decoding process (reused vertices moved and offset,
 // remainder welded, persistent ids), remainders welded by position (format 1.3: the weld rule,
 // the encoder's fallback to the weld attribute, the work cap), labels coded by their neighbours
-// (format 1.6), labels by a flood from seeds (format 1.7), the Flags byte against the stream's
+// (format 1.6), labels by a flood from seeds (format 1.7), splits of reused triangles (format
+// 1.8), the Flags byte against the stream's
 // minor version, frozen 1.2 payload bytes, and untrusted input.
 #include "codec/predicted_frame.h"
 
@@ -428,8 +429,8 @@ TEST(PredictedFrame, FlagsFollowTheStreamMinorVersion) {
         auto d = decode_predicted_frame(bad, f.reference, kQp, 1u << 20, uint16_t(minor));
         EXPECT_EQ(d.status().code(), StatusCode::kCorruptStream);
       }
-      if (bit >= 1 && bit <= 5)
-        continue;  // known to this decoder (bits 1, 3, 4 and 5 bring or change a field that
+      if (bit >= 1 && bit <= 6)
+        continue;  // known to this decoder (bits 1, 3, 4, 5 and 6 bring or change a field that
                    // then misreads: corrupt; bit 2 is a derived fill)
       auto newer = parse_predicted_frame(bad, ref, 1u << 20, uint16_t(fmt::kFormatMinor + 1));
       EXPECT_EQ(newer.status().code(), StatusCode::kUnsupportedVersion)
@@ -695,6 +696,180 @@ TEST(PredictedFrame, NoReuseIsTheRemainderAlone) {
   auto decoded = reconstruct_predicted(f.reference, none, kQp, 1u << 20);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();
   EXPECT_EQ(decoded->mesh.triangle_count(), rem.triangle_count());
+}
+
+// ---- Format 1.8: splits of reused triangles ---------------------------------------------
+
+// The fixture's reused region: its triangles with canonical corners (positions left at 0).
+Mesh fixture_region(const Fixture& f) {
+  const Mesh& ref = f.reference.mesh;
+  const ReuseLayout layout = reuse_layout(ref, f.frame.labels);
+  Mesh region;
+  for (uint32_t t = 0; t < ref.triangle_count(); ++t)
+    if (f.frame.labels[t]) {
+      Triangle c;
+      for (int k = 0; k < 3; ++k) c[size_t(k)] = layout.slot[ref.triangles[t][size_t(k)]];
+      region.triangles.push_back(c);
+    }
+  region.positions.assign(layout.vertices.size(), Vec3f{0, 0, 0});
+  return region;
+}
+
+// The first edge of region triangle `t` that has (`inside`) or has not a triangle across it;
+// 0 when there is none.
+uint8_t edge_of(const Mesh& region, uint32_t t, bool inside) {
+  for (uint8_t k = 1; k <= 3; ++k) {
+    Mesh probe = region;
+    if (ReuseRefiner(probe).place(t, k).ok() == inside) return k;
+  }
+  return 0;
+}
+
+// The fixture with three splits inside its reuse: a centroid, an edge between two reused
+// triangles, and a centroid of a triangle the first split made.
+Fixture split_fixture() {
+  Fixture f = make_fixture();
+  const Mesh region = fixture_region(f);
+  const uint8_t edge = edge_of(region, 20, true);
+  EXPECT_NE(edge, 0);
+  const uint32_t reused_triangles = uint32_t(region.triangle_count());
+  f.frame.splits = {{3, 0, 2}, {20, edge, -3}, {reused_triangles, 0, 1}};
+  return f;
+}
+
+TEST(ReuseSplits, PayloadRoundTripsAndTheRegionIsSplitBeforeTheRemainder) {
+  const Fixture f = split_fixture();
+  const Mesh& ref = f.reference.mesh;
+  auto bytes = serialize_predicted_frame(f.frame, ref);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().to_string();
+  EXPECT_NE((*bytes)[0] & 0x40, 0);
+  EXPECT_EQ(predicted_payload_minor(*bytes), kMinorReuseSplits);
+  auto parsed = parse_predicted_frame(*bytes, ref, 1u << 20, kMinorReuseSplits);
+  ASSERT_TRUE(parsed.ok()) << parsed.status().to_string();
+  EXPECT_EQ(parsed->splits, f.frame.splits);
+  EXPECT_EQ(parsed->residuals, f.frame.residuals);
+  // In a 1.7 stream the bit is corrupt; a 1.7 decoder stops on it in a 1.8 stream.
+  EXPECT_EQ(parse_predicted_frame(*bytes, ref, 1u << 20, kMinorFloodLabels).status().code(),
+            StatusCode::kCorruptStream);
+  EXPECT_EQ(check_payload_flags((*bytes)[0], kMinorReuseSplits, kMinorFloodLabels).code(),
+            StatusCode::kUnsupportedVersion);
+
+  PredictedFrame plain = f.frame;
+  plain.splits.clear();
+  auto without = reconstruct_predicted(f.reference, plain, kQp, 1u << 20);
+  auto with = decode_predicted_frame(*bytes, f.reference, kQp, 1u << 20);
+  ASSERT_TRUE(without.ok()) << without.status().to_string();
+  ASSERT_TRUE(with.ok()) << with.status().to_string();
+  const size_t reused = reuse_layout(ref, f.frame.labels).vertices.size();
+  size_t reused_triangles = 0;
+  for (uint32_t l : f.frame.labels) reused_triangles += l != 0;
+  // The region as the refiner splits the unsplit decode's region.
+  Mesh region;
+  region.positions.assign(without->mesh.positions.begin(),
+                          without->mesh.positions.begin() + std::ptrdiff_t(reused));
+  region.triangles.assign(without->mesh.triangles.begin(),
+                          without->mesh.triangles.begin() + std::ptrdiff_t(reused_triangles));
+  ASSERT_TRUE(apply_reuse_splits(region, f.frame.splits, residual_step(ref, kQp), 1u << 20).ok());
+  const Mesh& out = with->mesh;
+  ASSERT_EQ(out.vertex_count(), without->mesh.vertex_count() + 3);
+  ASSERT_EQ(out.triangle_count(), without->mesh.triangle_count() + 6);
+  EXPECT_TRUE(std::equal(region.positions.begin(), region.positions.end(), out.positions.begin()));
+  EXPECT_TRUE(std::equal(region.triangles.begin(), region.triangles.end(), out.triangles.begin()));
+  // The remainder's new vertices come after the split vertices, unchanged, and its welded
+  // corners are the same reused vertices.
+  EXPECT_TRUE(std::equal(without->mesh.positions.begin() + std::ptrdiff_t(reused),
+                         without->mesh.positions.end(),
+                         out.positions.begin() + std::ptrdiff_t(reused + 3)));
+  for (size_t t = reused_triangles; t < without->mesh.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = without->mesh.triangles[t][size_t(k)];
+      const uint32_t b = out.triangles[t + 6][size_t(k)];
+      EXPECT_EQ(b, a < reused ? a : a + 3);
+    }
+  EXPECT_EQ(test::every_edge_twice(out), test::every_edge_twice(without->mesh));
+  // Split vertices take the next ids, with no source.
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(with->vertex_ids[reused + i], f.reference.next_id + i);
+    EXPECT_EQ(with->source_vertex[reused + i], DecodedFrame::kNoSource);
+  }
+  // Each split vertex lies off its base by its offset: the first one at its triangle's
+  // centroid, 2 steps along the normal.
+  const double step = residual_step(ref, kQp);
+  const Triangle& t3 = without->mesh.triangles[3];
+  double off2 = 0;
+  for (size_t a = 0; a < 3; ++a) {
+    const double c =
+        (double(without->mesh.positions[t3[0]][a]) + double(without->mesh.positions[t3[1]][a]) +
+         double(without->mesh.positions[t3[2]][a])) /
+        3.0;
+    off2 += (double(out.positions[reused][a]) - c) * (double(out.positions[reused][a]) - c);
+  }
+  EXPECT_NEAR(std::sqrt(off2), 2 * step, 1e-6);
+}
+
+TEST(ReuseSplits, CorruptSplitFieldsFail) {
+  const Fixture f = split_fixture();
+  const Mesh& ref = f.reference.mesh;
+  const std::vector<uint8_t> good = *serialize_predicted_frame(f.frame, ref);
+  const size_t at = locate_residual_section(good)->end;  // the Split count varint
+  ASSERT_EQ(good[at], 3);
+  auto decode = [&](const std::vector<uint8_t>& bytes) {
+    return decode_predicted_frame(bytes, f.reference, kQp, 1u << 20).status().code();
+  };
+  std::vector<uint8_t> none = good;
+  none[at] = 0;
+  EXPECT_EQ(decode(none), StatusCode::kCorruptStream);
+  // More splits than were coded: the range coder may read them from its last bytes (a
+  // split of zeros), but the frame then has another vertex count than its chunk says (the
+  // decoder's check, spec/FORMAT.md "Decoding process"); far more read past the end.
+  const size_t good_vertices =
+      decode_predicted_frame(good, f.reference, kQp, 1u << 20)->mesh.vertex_count();
+  for (int count : {4, 40}) {
+    std::vector<uint8_t> more = good;
+    more[at] = uint8_t(count);
+    auto decoded = decode_predicted_frame(more, f.reference, kQp, 1u << 20);
+    if (decoded.ok())
+      EXPECT_NE(decoded->mesh.vertex_count(), good_vertices) << count;
+    else
+      EXPECT_EQ(decoded.status().code(), StatusCode::kCorruptStream) << count;
+  }
+  std::vector<uint8_t> forty = good;
+  forty[at] = 40;
+  EXPECT_EQ(decode(forty), StatusCode::kCorruptStream);
+  // More splits than reused triangles, or than 16 per byte of the field.
+  std::vector<uint8_t> many(good.begin(), good.begin() + std::ptrdiff_t(at));
+  fmt::ByteWriter w;
+  w.put_varint(100000);
+  many.insert(many.end(), w.bytes().begin(), w.bytes().end());
+  many.insert(many.end(), good.begin() + std::ptrdiff_t(at + 1), good.end());
+  EXPECT_EQ(decode(many), StatusCode::kCorruptStream);
+  // A split of the region's boundary.
+  const Mesh region = fixture_region(f);
+  uint32_t rim = 0;
+  while (rim < region.triangle_count() && edge_of(region, rim, false) == 0) ++rim;
+  ASSERT_LT(rim, region.triangle_count());
+  PredictedFrame boundary = f.frame;
+  boundary.splits = {{rim, edge_of(region, rim, false), 0}};
+  auto boundary_bytes = serialize_predicted_frame(boundary, ref);
+  ASSERT_TRUE(boundary_bytes.ok());
+  EXPECT_EQ(decode(*boundary_bytes), StatusCode::kCorruptStream);
+  const size_t reused_triangles = region.triangle_count();
+  PredictedFrame past = f.frame;
+  past.splits = {{uint32_t(reused_triangles), 0, 0}};
+  EXPECT_EQ(decode(*serialize_predicted_frame(past, ref)), StatusCode::kCorruptStream);
+  // Every prefix fails, every flipped byte fails cleanly or decodes.
+  for (size_t n = 0; n < good.size(); ++n) {
+    std::vector<uint8_t> prefix(good.begin(), good.begin() + std::ptrdiff_t(n));
+    EXPECT_NE(decode(prefix), StatusCode::kOk) << n;
+  }
+  for (size_t i = 0; i < good.size(); ++i) {
+    std::vector<uint8_t> bad = good;
+    bad[i] ^= 0x5a;
+    const StatusCode code = decode(bad);
+    EXPECT_TRUE(code == StatusCode::kOk || code == StatusCode::kCorruptStream ||
+                code == StatusCode::kLimitExceeded)
+        << i;
+  }
 }
 
 // ---- Format 1.4: the seam fill derived by the decoder ------------------------------------

@@ -491,6 +491,33 @@ TEST(Predictor, VectorCodedVerticesAreFittedToo) {
   expect_closed_within_bound(p, 25);
 }
 
+// Splits inside the reuse (format 1.8, codec/reuse_split.h): where the decoded frame stays more
+// than the bound off the new frame inside the reused region (the new surface bends between the
+// reused vertices), the plan splits reused edges and triangles with vertices on the new frame
+// instead of dropping the reuse there. tvmc-collision frame 43 from a keyframe of frame 42:
+// 1,740 bytes with 19 splits against 2,147 without (`mcenc --no-splits`, session 22). Within
+// the bound, closed and manifold either way.
+TEST(Predictor, SplitsTheReuseWhereItStaysOffTheNewFrame) {
+  const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
+  PredictorOptions no_splits;
+  no_splits.reuse_splits = false;
+  TvmcPrediction with, without;
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 43, &with));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 43, &without, no_splits));
+  EXPECT_GT(with.plan.splits.size(), 0u);
+  EXPECT_EQ(with.stats.reuse_splits, with.plan.splits.size());
+  EXPECT_TRUE(without.plan.splits.empty());
+  EXPECT_LT(with.payload.size() * 10, without.payload.size() * 9);
+  // Each split adds a vertex to the reused region: as many vertices with no source as the
+  // remainder's and the splits'.
+  size_t fresh = 0;
+  for (uint32_t s : with.decoded.source_vertex) fresh += s == DecodedFrame::kNoSource;
+  EXPECT_GE(fresh, with.plan.splits.size());
+  expect_closed_within_bound(with, 43);
+  expect_closed_within_bound(without, 43);
+}
+
 // Where a component deforms and its regions' rigid images leave a remainder, the component is
 // planned again with the images of its non-rigid fit (matcher/nonrigid_fit.h), and the smaller
 // payload wins: tvmc-collision frame 42 from a keyframe of frame 41 (the blob squashed on the
