@@ -10,7 +10,9 @@
 // against its remainder, frame 2 the fill alone, as in v1.4), v1.6 predicted frames whose labels
 // are coded by their neighbours (tvmc-collision-labels-25-27: a keyframe and two predicted
 // frames of 19 and 21 patches), v1.7 predicted frames whose labels are a flood from seeds
-// (tvmc-collision-flood-25-27: the same frames, 19 and 20 patches). A
+// (tvmc-collision-flood-25-27: the same frames, 19 and 20 patches), v1.8 predicted frames that
+// split reused triangles (tvmc-collision-splits-42-44: a keyframe and two predicted frames of 19
+// and 21 splits). A
 // file name in two folders is the same frames in two versions (v1.2/static-0-3 is
 // v1.1/static-0-3 with its predicted frames written again with range-coded residuals): both
 // must decode alike.
@@ -44,8 +46,9 @@ struct GoldenVersion {
   const char* folder;
   uint16_t minor;
 };
-constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2}, {"v1.3", 3},
-                                             {"v1.4", 4}, {"v1.5", 5}, {"v1.6", 6}, {"v1.7", 7}};
+constexpr GoldenVersion kGoldenVersions[] = {{"v1.0", 0}, {"v1.1", 1}, {"v1.2", 2},
+                                             {"v1.3", 3}, {"v1.4", 4}, {"v1.5", 5},
+                                             {"v1.6", 6}, {"v1.7", 7}, {"v1.8", 8}};
 
 std::string mesh_checksum(const Mesh& mesh) {
   uint32_t crc = fmt::crc32c(mesh.positions.data(), mesh.positions.size() * sizeof(Vec3f));
