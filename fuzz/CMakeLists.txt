@@ -18,7 +18,7 @@ add_test(NAME decoder_fuzz_replay
                  ${PROJECT_SOURCE_DIR}/corpus/golden/v1.1 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.2
                  ${PROJECT_SOURCE_DIR}/corpus/golden/v1.3 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.4
                  ${PROJECT_SOURCE_DIR}/corpus/golden/v1.5 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.6
-                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.7)
+                 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.7 ${PROJECT_SOURCE_DIR}/corpus/golden/v1.8)
 
 # Seed corpus generator (run by hand: make_container_corpus fuzz/corpus/container).
 add_executable(make_container_corpus EXCLUDE_FROM_ALL make_container_corpus.cpp)
@@ -47,7 +47,7 @@ if(MC_BUILD_FUZZERS)
   set(mc_decoder_sources ${PROJECT_SOURCE_DIR}/codec/mesh.cpp
       ${PROJECT_SOURCE_DIR}/codec/keyframe_codec.cpp ${PROJECT_SOURCE_DIR}/codec/predicted_frame.cpp
       ${PROJECT_SOURCE_DIR}/codec/residual_coder.cpp ${PROJECT_SOURCE_DIR}/codec/label_coder.cpp
-      ${PROJECT_SOURCE_DIR}/codec/region_flood.cpp
+      ${PROJECT_SOURCE_DIR}/codec/region_flood.cpp ${PROJECT_SOURCE_DIR}/codec/reuse_split.cpp
       ${PROJECT_SOURCE_DIR}/codec/seam_fill.cpp ${PROJECT_SOURCE_DIR}/codec/seam_strip.cpp
       ${PROJECT_SOURCE_DIR}/codec/decoder.cpp)
   add_executable(decoder_fuzz decoder_fuzz.cpp ${mc_format_sources} ${mc_decoder_sources})
