@@ -1296,6 +1296,7 @@ Status Planner::refine_reuse(Mesh& reused) {
     const uint32_t first_new = uint32_t(reused.triangles.size());
     MC_RETURN_IF_ERROR(refiner.apply(split, step_));
     plan_.splits.push_back(split);
+    on_boundary.push_back(0);  // a split vertex is inside the region
     const uint32_t corner = t[size_t(kind == 0 ? 0 : kind - 1)];
     split_parent_.push_back(corner < reused_n ? layout_.vertices[corner]
                                               : split_parent_[corner - reused_n]);
