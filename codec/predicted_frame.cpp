@@ -1285,7 +1285,9 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   const ReusedEdges* edges = &region.edges;
   ReusedEdges split_edges;
   if (!frame.splits.empty()) {
-    if (Status st = apply_reuse_splits(mesh, frame.splits, step, max_elements); !st.ok())
+    out.first_split = uint32_t(reused);
+    if (Status st = apply_reuse_splits(mesh, frame.splits, step, max_elements, &out.split_corners);
+        !st.ok())
       return st.with_context("predicted frame");
     split_edges = reused_edges(mesh.triangles, mesh.vertex_count());
     edges = &split_edges;

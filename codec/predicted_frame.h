@@ -49,6 +49,12 @@ struct DecodedFrame {
   // For each vertex, the reference vertex it was moved from (kNoSource for new vertices).
   std::vector<uint32_t> source_vertex;
   static constexpr uint32_t kNoSource = UINT32_MAX;
+  // The vertices that split reused triangles (format 1.8) are vertices first_split ..
+  // first_split + split_corners.size() - 1; each lies between the corners listed (an edge
+  // split's two, kNoSource in the third place), for tools that carry per-vertex data over to
+  // them (mcdec's velocities).
+  uint32_t first_split = 0;
+  std::vector<std::array<uint32_t, 3>> split_corners;
 };
 
 // A keyframe's state: ids 0..n-1, no sources.

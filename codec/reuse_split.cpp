@@ -12,9 +12,6 @@ namespace mc {
 namespace {
 
 using Vec3d = std::array<double, 3>;
-constexpr uint32_t kSharedEdge = UINT32_MAX;
-
-uint64_t key(uint32_t from, uint32_t to) { return uint64_t(from) << 32 | to; }
 
 Vec3d to_d(const Vec3f& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
 
@@ -73,27 +70,49 @@ StatusOr<int64_t> get_signed(fmt::RangeDecoder& coder, SignedModels& m) {
 
 }  // namespace
 
-void ReuseRefiner::index_edges() {
-  edges_.reserve(mesh_.triangles.size() * 3 + 64);
-  for (uint32_t f = 0; f < mesh_.triangles.size(); ++f) {
-    const Triangle& t = mesh_.triangles[f];
-    for (int k = 0; k < 3; ++k) {
-      auto [it, fresh] = edges_.emplace(key(t[size_t(k)], t[size_t((k + 1) % 3)]), f);
-      if (!fresh) it->second = kSharedEdge;
-    }
-  }
+void ReuseRefiner::index_triangles() {
+  const size_t n = mesh_.positions.size();
+  first_.assign(n + 1, 0);
+  for (const Triangle& t : mesh_.triangles)
+    for (uint32_t v : t)
+      if (v < n) ++first_[v + 1];
+  for (size_t v = 0; v < n; ++v) first_[v + 1] += first_[v];
+  incident_.resize(first_[n]);
+  std::vector<uint32_t> at(first_.begin(), first_.end() - 1);
+  for (uint32_t f = 0; f < mesh_.triangles.size(); ++f)
+    for (uint32_t v : mesh_.triangles[f])
+      if (v < n) incident_[at[v]++] = f;
+  budget_ = kSplitWorkBase + kSplitWorkFactor * uint64_t(mesh_.triangles.size());
   indexed_ = true;
 }
 
-void ReuseRefiner::set_edge(uint32_t from, uint32_t to, uint32_t triangle) {
-  if (indexed_) edges_[key(from, to)] = triangle;  // `from` or `to` is the new vertex
+void ReuseRefiner::add_incidence(uint32_t vertex, uint32_t triangle) {
+  if (indexed_) added_[vertex].push_back(triangle);
 }
 
-void ReuseRefiner::move_edge(uint32_t from, uint32_t to, uint32_t old_triangle,
-                             uint32_t new_triangle) {
-  if (!indexed_) return;
-  auto it = edges_.find(key(from, to));
-  if (it != edges_.end() && it->second == old_triangle) it->second = new_triangle;
+StatusOr<std::pair<int, uint32_t>> ReuseRefiner::edge_owners(uint32_t from, uint32_t to) {
+  int count = 0;
+  uint32_t first = UINT32_MAX;
+  auto visit = [&](uint32_t f) {
+    const Triangle& t = mesh_.triangles[f];
+    for (int k = 0; k < 3; ++k)
+      if (t[size_t(k)] == from && t[size_t((k + 1) % 3)] == to) {
+        if (count == 0)
+          first = f, count = 1;
+        else if (f != first)
+          count = 2;
+        return;
+      }
+  };
+  const size_t begin = from + size_t(1) < first_.size() ? first_[from] : 0;
+  const size_t end = from + size_t(1) < first_.size() ? first_[from + 1] : 0;
+  const auto more = added_.find(from);
+  work_ += (end - begin) + (more == added_.end() ? 0 : more->second.size());
+  if (work_ > budget_) return limit_exceeded("reuse splits: past the work bound");
+  for (size_t i = begin; i < end; ++i) visit(incident_[i]);
+  if (more != added_.end())
+    for (uint32_t f : more->second) visit(f);
+  return std::pair<int, uint32_t>(count, first);
 }
 
 StatusOr<SplitPlace> ReuseRefiner::place(uint32_t triangle, uint8_t edge) {
@@ -113,14 +132,13 @@ StatusOr<SplitPlace> ReuseRefiner::place(uint32_t triangle, uint8_t edge) {
   }
   const uint32_t from = t[size_t(edge - 1)], to = t[size_t(edge % 3)];
   if (from == to) return corrupt_stream("reuse split: a degenerate edge");
-  if (!indexed_) index_edges();
-  const auto own = edges_.find(key(from, to));
-  const auto other = edges_.find(key(to, from));
-  if (own == edges_.end() || own->second != triangle || other == edges_.end() ||
-      other->second == kSharedEdge || other->second == triangle)
+  if (!indexed_) index_triangles();
+  MC_ASSIGN_OR_RETURN(const auto own, edge_owners(from, to));
+  MC_ASSIGN_OR_RETURN(const auto other, edge_owners(to, from));
+  if (own.first != 1 || other.first != 1 || other.second == triangle)
     return corrupt_stream("reuse split: edge " + std::to_string(from) + "-" + std::to_string(to) +
                           " has not one triangle on each side");
-  place.across = other->second;
+  place.across = other.second;
   const Vec3d a = to_d(mesh_.positions[from]), b = to_d(mesh_.positions[to]);
   for (size_t i = 0; i < 3; ++i) place.base[i] = (a[i] + b[i]) / 2.0;
   const Vec3d n = unit_normal(mesh_, t), m = unit_normal(mesh_, mesh_.triangles[place.across]);
@@ -128,7 +146,7 @@ StatusOr<SplitPlace> ReuseRefiner::place(uint32_t triangle, uint8_t edge) {
   return place;
 }
 
-Status ReuseRefiner::apply(const ReuseSplit& split, double step) {
+Status ReuseRefiner::apply(const ReuseSplit& split, double step, std::array<uint32_t, 3>* corners) {
   MC_ASSIGN_OR_RETURN(const SplitPlace place, place(split.triangle, split.edge));
   Vec3f p;
   const double d = double(split.offset) * step;
@@ -136,20 +154,19 @@ Status ReuseRefiner::apply(const ReuseSplit& split, double step) {
     p[i] = float(place.base[i] + d * place.normal[i]);
     if (!std::isfinite(p[i])) return corrupt_stream("reuse split: vertex is not finite");
   }
-  const uint32_t v = uint32_t(mesh_.positions.size());
-  mesh_.positions.push_back(p);
   const uint32_t f = split.triangle, h = uint32_t(mesh_.triangles.size());
   const Triangle t = mesh_.triangles[f];
   if (split.edge == 0) {  // (a, b, c) -> (a, b, v), (b, c, v), (c, a, v)
+    const uint32_t v = uint32_t(mesh_.positions.size());
+    mesh_.positions.push_back(p);
     const uint32_t a = t[0], b = t[1], c = t[2];
+    if (corners) *corners = {a, b, c};
     mesh_.triangles[f] = {a, b, v};
     mesh_.triangles.push_back({b, c, v});
     mesh_.triangles.push_back({c, a, v});
-    move_edge(b, c, f, h);
-    move_edge(c, a, f, h + 1);
-    set_edge(b, v, f), set_edge(v, a, f);
-    set_edge(c, v, h), set_edge(v, b, h);
-    set_edge(a, v, h + 1), set_edge(v, c, h + 1);
+    add_incidence(v, f);
+    for (uint32_t x : {b, c, v}) add_incidence(x, h);
+    for (uint32_t x : {c, a, v}) add_incidence(x, h + 1);
     return Status();
   }
   // (a, b, c) -> (a, v, c), (v, b, c); across, (b, a, d) -> (b, v, d), (v, a, d).
@@ -159,25 +176,24 @@ Status ReuseRefiner::apply(const ReuseSplit& split, double step) {
   const Triangle u = mesh_.triangles[g];
   size_t j = 0;
   while (j < 3 && !(u[j] == b && u[(j + 1) % 3] == a)) ++j;
-  if (j == 3) return internal_error("reuse split: the edge index lost an edge");
+  if (j == 3) return internal_error("reuse split: the triangle across lost its edge");
   const uint32_t dd = u[(j + 2) % 3];
+  if (corners) *corners = {a, b, UINT32_MAX};
+  const uint32_t v = uint32_t(mesh_.positions.size());
+  mesh_.positions.push_back(p);
   mesh_.triangles[f] = {a, v, c};
   mesh_.triangles.push_back({v, b, c});
   mesh_.triangles[g] = {b, v, dd};
   mesh_.triangles.push_back({v, a, dd});
-  edges_.erase(key(a, b));
-  edges_.erase(key(b, a));
-  move_edge(b, c, f, h);
-  move_edge(a, dd, g, h + 1);
-  set_edge(a, v, f), set_edge(v, c, f);
-  set_edge(v, b, h), set_edge(c, v, h);
-  set_edge(b, v, g), set_edge(v, dd, g);
-  set_edge(v, a, h + 1), set_edge(dd, v, h + 1);
+  add_incidence(v, f);
+  add_incidence(v, g);
+  for (uint32_t x : {v, b, c}) add_incidence(x, h);
+  for (uint32_t x : {v, a, dd}) add_incidence(x, h + 1);
   return Status();
 }
 
 Status apply_reuse_splits(Mesh& mesh, std::span<const ReuseSplit> splits, double step,
-                          uint64_t max_elements) {
+                          uint64_t max_elements, std::vector<std::array<uint32_t, 3>>* corners) {
   if (splits.empty()) return Status();
   if (mesh.vertex_count() + splits.size() > max_elements ||
       mesh.triangle_count() + 2 * uint64_t(splits.size()) > max_elements)
@@ -186,7 +202,12 @@ Status apply_reuse_splits(Mesh& mesh, std::span<const ReuseSplit> splits, double
   mesh.positions.reserve(mesh.vertex_count() + splits.size());
   mesh.triangles.reserve(mesh.triangle_count() + 2 * splits.size());
   ReuseRefiner refiner(mesh);
-  for (const ReuseSplit& s : splits) MC_RETURN_IF_ERROR(refiner.apply(s, step));
+  if (corners) corners->reserve(corners->size() + splits.size());
+  for (const ReuseSplit& s : splits) {
+    std::array<uint32_t, 3> c{};
+    MC_RETURN_IF_ERROR(refiner.apply(s, step, &c));
+    if (corners) corners->push_back(c);
+  }
   return Status();
 }
 

@@ -47,6 +47,12 @@ struct SplitPlace {
   uint32_t across = UINT32_MAX;  // an edge split's other triangle
 };
 
+// The work of finding the triangles across the split edges: scans of the triangles at a
+// vertex, at most kSplitWorkBase + kSplitWorkFactor x the region's triangles in all
+// (kLimitExceeded beyond), however a hostile stream piles triangles on one vertex.
+inline constexpr uint64_t kSplitWorkBase = uint64_t(1) << 20;
+inline constexpr uint64_t kSplitWorkFactor = 16;
+
 // Applies splits to a reused region in place: `mesh` holds the region's vertices (positions as
 // decoded) and triangles; each split appends one vertex and two triangles and rewrites one or
 // two triangles (spec/FORMAT.md "Reuse splits" gives the corners).
@@ -55,26 +61,35 @@ class ReuseRefiner {
   explicit ReuseRefiner(Mesh& mesh) : mesh_(mesh) {}
   // kCorruptStream when `triangle` is out of range, `edge` above 3, or an edge split's edge is
   // degenerate or has not exactly one triangle on each side (the region's boundary, or an edge
-  // shared by more).
+  // shared by more); kLimitExceeded past the work bound.
   StatusOr<SplitPlace> place(uint32_t triangle, uint8_t edge);
-  // As place(), and kCorruptStream for a vertex that is not finite.
-  Status apply(const ReuseSplit& split, double step);
+  // As place(), and kCorruptStream for a vertex that is not finite. `corners`, when given,
+  // gets the corners the new vertex lies between (an edge split's two, UINT32_MAX third).
+  Status apply(const ReuseSplit& split, double step, std::array<uint32_t, 3>* corners = nullptr);
 
  private:
-  void index_edges();
-  void move_edge(uint32_t from, uint32_t to, uint32_t old_triangle, uint32_t new_triangle);
-  void set_edge(uint32_t from, uint32_t to, uint32_t triangle);
+  void index_triangles();
+  void add_incidence(uint32_t vertex, uint32_t triangle);
+  // The triangles that have the directed edge (from, to): how many (0, 1 or 2 for "more"), and
+  // the first.
+  StatusOr<std::pair<int, uint32_t>> edge_owners(uint32_t from, uint32_t to);
 
   Mesh& mesh_;
-  // Directed edge (from << 32 | to) -> its triangle, or kSharedEdge where several have it.
-  std::unordered_map<uint64_t, uint32_t> edges_;
+  // Built at the first edge split: the triangles at each vertex then (CSR), and those that
+  // came to a vertex since. An entry may be stale (a split took the vertex from the triangle):
+  // a scan checks the triangle itself.
   bool indexed_ = false;
+  std::vector<uint32_t> first_, incident_;
+  std::unordered_map<uint32_t, std::vector<uint32_t>> added_;
+  uint64_t work_ = 0, budget_ = 0;
 };
 
-// Applies `splits` in order. kLimitExceeded when the region would pass `max_elements` vertices
-// or triangles (checked before anything is allocated), otherwise as ReuseRefiner::apply().
+// Applies `splits` in order (their corners appended to `corners` when given). kLimitExceeded when
+// the region would pass `max_elements` vertices or triangles (checked before anything is
+// allocated), otherwise as ReuseRefiner::apply().
 Status apply_reuse_splits(Mesh& mesh, std::span<const ReuseSplit> splits, double step,
-                          uint64_t max_elements);
+                          uint64_t max_elements,
+                          std::vector<std::array<uint32_t, 3>>* corners = nullptr);
 
 // The Splits field: each split's triangle as the difference from the one before (the first
 // from 0) and its offset, each in a signed Elias-gamma code whose bit length is coded with

@@ -34,8 +34,10 @@ struct Options {
 };
 
 // Velocities of a frame's vertices: (p - p_source) x frame rate, in units per second when the
-// stream knows its frame rate and per frame otherwise; zero for vertices without a source
-// (every vertex of a keyframe, the remainder of a predicted frame).
+// stream knows its frame rate and per frame otherwise; for a vertex that splits reused
+// triangles (format 1.8) the mean of the corners it lies between (it moves with the surface
+// there); zero for other vertices without a source (every vertex of a keyframe, the remainder
+// of a predicted frame).
 std::vector<std::array<float, 3>> velocities(const DecodedFrame& frame,
                                              const DecodedFrame* previous, double rate) {
   std::vector<std::array<float, 3>> v(frame.mesh.vertex_count(), {0.f, 0.f, 0.f});
@@ -46,6 +48,20 @@ std::vector<std::array<float, 3>> velocities(const DecodedFrame& frame,
     for (int a = 0; a < 3; ++a)
       v[i][size_t(a)] = float((double(frame.mesh.positions[i][size_t(a)]) -
                                double(previous->mesh.positions[s][size_t(a)])) * rate);
+  }
+  // In order: a split's corners are reused vertices or earlier splits'.
+  for (size_t k = 0; k < frame.split_corners.size(); ++k) {
+    const size_t i = size_t(frame.first_split) + k;
+    if (i >= v.size()) break;
+    std::array<double, 3> sum{};
+    int n = 0;
+    for (uint32_t c : frame.split_corners[k]) {
+      if (c >= i) continue;  // kNoSource, or not before it
+      for (size_t a = 0; a < 3; ++a) sum[a] += double(v[c][a]);
+      ++n;
+    }
+    if (n > 0)
+      for (size_t a = 0; a < 3; ++a) v[i][a] = float(sum[a] / n);
   }
   return v;
 }

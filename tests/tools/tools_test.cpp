@@ -2,16 +2,18 @@
 // atomic outputs (a failed run leaves no file), the report JSON fields, --frames ranges, glTF
 // keyframes that carry the stream's Draco payload unchanged, and the encoder's stage switches.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
+#include <tuple>
 
+#include "codec/keyframe_codec.h"
 #include "codec/mesh_io.h"
+#include "codec/predicted_frame.h"
+#include "format/container.h"
 #include "format/file_io.h"
 
 namespace mc {
@@ -161,6 +163,78 @@ TEST_F(ToolsTest, NoDeformedAndNoStripSwitchTheirStages) {
   // Either way within the bound.
   for (const nlohmann::json* r : {&full, &rigid, &no_strip})
     EXPECT_LE((*r)["frames"][1]["error"]["hausdorff_rel"].get<double>(), 1e-3);
+}
+
+// Reuse splits (format 1.8): mcenc splits by default and not with --no-splits (the stream then
+// stays format 1.7), and mcdec --velocities gives a split vertex the mean velocity of the
+// corners it lies between, so it moves with the reused surface around it.
+TEST_F(ToolsTest, SplitsUnlessTurnedOffAndSplitVerticesMoveWithTheirSurface) {
+  std::string pair;
+  for (const char* name : {"mesh_0042.obj", "mesh_0043.obj"})
+    pair.append(" ").append((kTvmc / name).string());
+  nlohmann::json with, without;
+  for (auto [name, flags, report] :
+       {std::tuple{"with", "", &with}, std::tuple{"without", " --no-splits", &without}}) {
+    ASSERT_EQ(run(std::string(MCENC) + pair + " -o " + path(std::string(name) + ".mcs") +
+                  " --report " + path(std::string(name) + ".json") + flags),
+              0);
+    std::ifstream in(path(std::string(name) + ".json"));
+    *report = nlohmann::json::parse(in);
+    ASSERT_EQ((*report)["frames"][1]["type"], "predicted") << flags;
+    EXPECT_LE((*report)["frames"][1]["error"]["hausdorff_rel"].get<double>(), 1e-3);
+  }
+  EXPECT_GT(with["frames"][1]["predictor"]["reuse_splits"].get<uint32_t>(), 0u);
+  EXPECT_EQ(without["frames"][1]["predictor"]["reuse_splits"].get<uint32_t>(), 0u);
+  auto minor = [&](const std::string& name) {
+    auto c = fmt::ContainerReader::open_file(path(name + ".mcs"));
+    EXPECT_TRUE(c.ok());
+    return c.ok() ? c->format_minor() : uint16_t(0);
+  };
+  EXPECT_EQ(minor("with"), 8);
+  EXPECT_LE(minor("without"), 7);
+
+  // The frame as the library decodes it: which vertices split, between which corners.
+  auto container = fmt::ContainerReader::open_file(path("with.mcs"));
+  ASSERT_TRUE(container.ok());
+  auto key = container->read_frame(0);
+  auto predicted = container->read_frame(1);
+  ASSERT_TRUE(key.ok() && predicted.ok());
+  auto key_mesh = decode_keyframe(*key);
+  ASSERT_TRUE(key_mesh.ok());
+  const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
+  auto frame = decode_predicted_frame(*predicted, reference, container->header().quantization_bits,
+                                      uint64_t(1) << 28);
+  ASSERT_TRUE(frame.ok()) << frame.status().to_string();
+  ASSERT_GT(frame->split_corners.size(), 0u);
+
+  ASSERT_EQ(run(std::string(MCDEC) + " " + path("with.mcs") + " -o " + path("ply") +
+                " --format ply --velocities"),
+            0);
+  auto bytes = fmt::read_file(path("ply/frame_0001.ply"));
+  ASSERT_TRUE(bytes.ok());
+  VertexExtras extras;
+  auto mesh = read_ply_bytes(*bytes, "frame_0001.ply", nullptr, &extras);
+  ASSERT_TRUE(mesh.ok()) << mesh.status().to_string();
+  ASSERT_EQ(extras.velocities.size(), frame->mesh.vertex_count());
+  size_t moving = 0;
+  for (size_t k = 0; k < frame->split_corners.size(); ++k) {
+    const size_t v = frame->first_split + k;
+    std::array<double, 3> mean{};
+    int n = 0;
+    for (uint32_t c : frame->split_corners[k]) {
+      if (c == DecodedFrame::kNoSource) continue;
+      for (size_t a = 0; a < 3; ++a) mean[a] += extras.velocities[c][a];
+      ++n;
+    }
+    ASSERT_GE(n, 2);
+    double speed = 0;
+    for (size_t a = 0; a < 3; ++a) {
+      EXPECT_NEAR(extras.velocities[v][a], mean[a] / n, 1e-5) << v;
+      speed += double(extras.velocities[v][a]) * extras.velocities[v][a];
+    }
+    moving += speed > 0;
+  }
+  EXPECT_GT(moving, 0u);  // (a split on the resting slab does not move)
 }
 
 TEST_F(ToolsTest, UsageErrorsExitOne) {
