@@ -481,6 +481,7 @@ TEST(Predictor, VectorCodedVerticesAreFittedToo) {
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
   PredictorOptions rigid;
   rigid.deformed_reuse = false;
+  rigid.reuse_splits = false;  // with splits this frame's plan codes no vector patch
   TvmcPrediction p;
   ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 25, &p, rigid));
   auto key = encode_keyframe(p.frame, KeyframeSettings());
@@ -526,10 +527,13 @@ TEST(Predictor, SplitsTheReuseWhereItStaysOffTheNewFrame) {
 TEST(Predictor, DeformedComponentsWhereTheirPlanIsSmaller) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
-  PredictorOptions rigid;
+  // Without splits (format 1.8) on both sides: with them the rigid plan of this frame is as
+  // small as the deformed one (2,038 bytes each, session 22).
+  PredictorOptions deformed, rigid;
+  deformed.reuse_splits = rigid.reuse_splits = false;
   rigid.deformed_reuse = false;
   TvmcPrediction with, without;
-  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 42, &with));
+  ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 42, &with, deformed));
   ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 42, &without, rigid));
   EXPECT_EQ(with.stats.source, "deformed components");
   EXPECT_NE(without.stats.source, "deformed components");
@@ -691,13 +695,16 @@ TEST(Predictor, GivesUpOnceTheRemainderIsAsLargeAsTheKeyframe) {
     auto key_mesh = decode_keyframe(*key);
     ASSERT_TRUE(key_mesh.ok());
     const DecodedFrame reference = keyframe_state(std::move(*key_mesh));
-    MatcherPredictor unlimited;
+    // Without splits (format 1.8) some pair leaves a remainder; with them, none does.
+    PredictorOptions no_splits;
+    no_splits.reuse_splits = false;
+    MatcherPredictor unlimited(no_splits);
     auto plan = unlimited.predict(reference, frames[k + 1], settings, 0);
     ASSERT_TRUE(plan.ok() && plan->has_value()) << "frame " << k + 1;
     const size_t remainder = (*plan)->remainder.size();
     if (remainder == 0) continue;  // nothing to test on a frame reused whole
 
-    MatcherPredictor limited;
+    MatcherPredictor limited(no_splits);
     auto none = limited.predict(reference, frames[k + 1], settings, remainder);
     ASSERT_TRUE(none.ok());
     EXPECT_FALSE(none->has_value());
@@ -710,7 +717,8 @@ TEST(Predictor, GivesUpOnceTheRemainderIsAsLargeAsTheKeyframe) {
 
 // When both sources fail, the report says why for each: tvmc-collision frame 20 from a
 // keyframe of frame 19 (the blobs meet), at the encoder's limit of 0.6x the frame's keyframe.
-// Both the components' plan and the matcher's stop on the remainder.
+// The matcher's plan stops on the remainder; the components' plan did too until session 22,
+// and since reuse splits its seam is not closed within the rounds.
 TEST(Predictor, ReportsWhyEachSourceFailed) {
   const std::string dir = std::string(MC_SHARED_DIR) + "/corpus/real/tvmc-collision/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is not there";
@@ -729,8 +737,8 @@ TEST(Predictor, ReportsWhyEachSourceFailed) {
   const PredictorStats& stats = predictor.last_stats();
   EXPECT_EQ(stats.source, "matcher");
   EXPECT_FALSE(stats.failure.empty());
-  EXPECT_NE(stats.component_failure.find("--predicted-limit"), std::string::npos)
-      << stats.component_failure;
+  EXPECT_FALSE(stats.component_failure.empty());
+  EXPECT_NE(stats.failure, stats.component_failure);
 }
 
 }  // namespace
