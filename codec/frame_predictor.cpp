@@ -1235,6 +1235,7 @@ Status Planner::refine_reuse(Mesh& reused) {
   // The region's boundary vertices: an edge between two of them is not split (the seam
   // snaps onto both).
   std::vector<uint8_t> on_boundary(reused.vertex_count(), 0);
+  std::vector<uint64_t> boundary;
   {
     std::unordered_set<uint64_t> directed;
     for (const Triangle& t : reused.triangles)
@@ -1242,7 +1243,8 @@ Status Planner::refine_reuse(Mesh& reused) {
     for (const Triangle& t : reused.triangles)
       for (int k = 0; k < 3; ++k) {
         const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-        if (!directed.count(edge_key(b, a))) on_boundary[a] = on_boundary[b] = 1;
+        if (!directed.count(edge_key(b, a)))
+          on_boundary[a] = on_boundary[b] = 1, boundary.push_back(edge_key(a, b));
       }
   }
   std::unordered_map<uint32_t, std::vector<uint32_t>> descendants;  // reference -> region
@@ -1250,7 +1252,7 @@ Status Planner::refine_reuse(Mesh& reused) {
   for (uint32_t i = 0; i < a_origin_.size(); ++i)
     if (auto it = descendants.find(a_origin_[i]); it != descendants.end()) it->second.push_back(i);
   const uint32_t reused_n = uint32_t(layout_.vertices.size());
-  ReuseRefiner refiner(reused);
+  ReuseRefiner refiner(reused, boundary);
   // By reference triangle, so that the splits' triangles mostly ascend (their differences are
   // what the Splits field codes).
   std::vector<SplitTarget> ordered = split_targets_;
@@ -1294,7 +1296,10 @@ Status Planner::refine_reuse(Mesh& reused) {
     const ReuseSplit split{f, kind, int32_t(std::lround(steps))};
     const uint32_t across = place->across;
     const uint32_t first_new = uint32_t(reused.triangles.size());
-    MC_RETURN_IF_ERROR(refiner.apply(split, step_));
+    // The refiner's work bound (reuse_split.h) counts this side's scans twice (place() above,
+    // then apply()), so a plan never holds splits that the decoder's bound would refuse; past
+    // it, no more splits (apply() changes nothing when it fails).
+    if (!refiner.apply(split, step_).ok()) break;
     plan_.splits.push_back(split);
     on_boundary.push_back(0);  // a split vertex is inside the region
     const uint32_t corner = t[size_t(kind == 0 ? 0 : kind - 1)];

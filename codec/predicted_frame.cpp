@@ -1280,17 +1280,16 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   }
   if (at != frame.residuals.size()) return corrupt_stream("predicted frame: residuals left over");
   mesh.triangles = std::move(region.triangles);
-  // The splits refine the reused region; the steps after them see it refined (its boundary
-  // is the same: no split touches it).
+  // The splits refine the reused region; the steps after them see it refined. Its boundary
+  // edges stay, and so do its edges between boundary vertices (no split touches either), which
+  // is all that the weld rule, the strip and the fill rule read of the edge index.
   const ReusedEdges* edges = &region.edges;
-  ReusedEdges split_edges;
   if (!frame.splits.empty()) {
     out.first_split = uint32_t(reused);
-    if (Status st = apply_reuse_splits(mesh, frame.splits, step, max_elements, &out.split_corners);
+    if (Status st = apply_reuse_splits(mesh, frame.splits, step, max_elements,
+                                       region.edges.boundary, &out.split_corners);
         !st.ok())
       return st.with_context("predicted frame");
-    split_edges = reused_edges(mesh.triangles, mesh.vertex_count());
-    edges = &split_edges;
   }
   const size_t region_vertices = mesh.positions.size();
   const std::vector<uint64_t>& boundary = edges->boundary;

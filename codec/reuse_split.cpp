@@ -70,6 +70,13 @@ StatusOr<int64_t> get_signed(fmt::RangeDecoder& coder, SignedModels& m) {
 
 }  // namespace
 
+ReuseRefiner::ReuseRefiner(Mesh& mesh, std::span<const uint64_t> boundary)
+    : mesh_(mesh), on_boundary_(mesh.vertex_count(), 0) {
+  for (uint64_t e : boundary)
+    for (uint64_t v : {e >> 32, e & 0xffffffffu})
+      if (v < on_boundary_.size()) on_boundary_[size_t(v)] = 1;
+}
+
 void ReuseRefiner::index_triangles() {
   const size_t n = mesh_.positions.size();
   first_.assign(n + 1, 0);
@@ -132,6 +139,10 @@ StatusOr<SplitPlace> ReuseRefiner::place(uint32_t triangle, uint8_t edge) {
   }
   const uint32_t from = t[size_t(edge - 1)], to = t[size_t(edge % 3)];
   if (from == to) return corrupt_stream("reuse split: a degenerate edge");
+  if (from < on_boundary_.size() && to < on_boundary_.size() && on_boundary_[from] &&
+      on_boundary_[to])
+    return corrupt_stream("reuse split: edge " + std::to_string(from) + "-" + std::to_string(to) +
+                          " joins two boundary vertices");
   if (!indexed_) index_triangles();
   MC_ASSIGN_OR_RETURN(const auto own, edge_owners(from, to));
   MC_ASSIGN_OR_RETURN(const auto other, edge_owners(to, from));
@@ -193,7 +204,8 @@ Status ReuseRefiner::apply(const ReuseSplit& split, double step, std::array<uint
 }
 
 Status apply_reuse_splits(Mesh& mesh, std::span<const ReuseSplit> splits, double step,
-                          uint64_t max_elements, std::vector<std::array<uint32_t, 3>>* corners) {
+                          uint64_t max_elements, std::span<const uint64_t> boundary,
+                          std::vector<std::array<uint32_t, 3>>* corners) {
   if (splits.empty()) return Status();
   if (mesh.vertex_count() + splits.size() > max_elements ||
       mesh.triangle_count() + 2 * uint64_t(splits.size()) > max_elements)
@@ -201,7 +213,7 @@ Status apply_reuse_splits(Mesh& mesh, std::span<const ReuseSplit> splits, double
                           " vertices or triangles");
   mesh.positions.reserve(mesh.vertex_count() + splits.size());
   mesh.triangles.reserve(mesh.triangle_count() + 2 * splits.size());
-  ReuseRefiner refiner(mesh);
+  ReuseRefiner refiner(mesh, boundary);
   if (corners) corners->reserve(corners->size() + splits.size());
   for (const ReuseSplit& s : splits) {
     std::array<uint32_t, 3> c{};

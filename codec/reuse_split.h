@@ -58,10 +58,13 @@ inline constexpr uint64_t kSplitWorkFactor = 16;
 // two triangles (spec/FORMAT.md "Reuse splits" gives the corners).
 class ReuseRefiner {
  public:
-  explicit ReuseRefiner(Mesh& mesh) : mesh_(mesh) {}
+  // `boundary`: the region's boundary edges as (from << 32 | to) keys; an edge between two of
+  // their ends (a chord) is not split, so the region's edges between boundary vertices, all
+  // that the fill rule reads of them, stay the unsplit region's.
+  explicit ReuseRefiner(Mesh& mesh, std::span<const uint64_t> boundary = {});
   // kCorruptStream when `triangle` is out of range, `edge` above 3, or an edge split's edge is
-  // degenerate or has not exactly one triangle on each side (the region's boundary, or an edge
-  // shared by more); kLimitExceeded past the work bound.
+  // degenerate, a chord, or has not exactly one triangle on each side (the region's boundary,
+  // or an edge shared by more); kLimitExceeded past the work bound.
   StatusOr<SplitPlace> place(uint32_t triangle, uint8_t edge);
   // As place(), and kCorruptStream for a vertex that is not finite. `corners`, when given,
   // gets the corners the new vertex lies between (an edge split's two, UINT32_MAX third).
@@ -75,6 +78,7 @@ class ReuseRefiner {
   StatusOr<std::pair<int, uint32_t>> edge_owners(uint32_t from, uint32_t to);
 
   Mesh& mesh_;
+  std::vector<uint8_t> on_boundary_;  // per vertex of the unsplit region
   // Built at the first edge split: the triangles at each vertex then (CSR), and those that
   // came to a vertex since. An entry may be stale (a split took the vertex from the triangle):
   // a scan checks the triangle itself.
@@ -88,7 +92,7 @@ class ReuseRefiner {
 // the region would pass `max_elements` vertices or triangles (checked before anything is
 // allocated), otherwise as ReuseRefiner::apply().
 Status apply_reuse_splits(Mesh& mesh, std::span<const ReuseSplit> splits, double step,
-                          uint64_t max_elements,
+                          uint64_t max_elements, std::span<const uint64_t> boundary,
                           std::vector<std::array<uint32_t, 3>>* corners = nullptr);
 
 // The Splits field: each split's triangle as the difference from the one before (the first

@@ -769,7 +769,8 @@ TEST(ReuseSplits, PayloadRoundTripsAndTheRegionIsSplitBeforeTheRemainder) {
                           without->mesh.positions.begin() + std::ptrdiff_t(reused));
   region.triangles.assign(without->mesh.triangles.begin(),
                           without->mesh.triangles.begin() + std::ptrdiff_t(reused_triangles));
-  ASSERT_TRUE(apply_reuse_splits(region, f.frame.splits, residual_step(ref, kQp), 1u << 20).ok());
+  ASSERT_TRUE(
+      apply_reuse_splits(region, f.frame.splits, residual_step(ref, kQp), 1u << 20, {}).ok());
   const Mesh& out = with->mesh;
   ASSERT_EQ(out.vertex_count(), without->mesh.vertex_count() + 3);
   ASSERT_EQ(out.triangle_count(), without->mesh.triangle_count() + 6);

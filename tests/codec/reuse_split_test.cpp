@@ -74,13 +74,13 @@ TEST(ReuseSplit, AnEdgeSplitPutsItsVertexAboveTheEdgeMiddleAndKeepsTheBoundary) 
   EXPECT_EQ(at_v, 4);
   // Flat with offset 0: the area is the grid's.
   Mesh flat = flat_grid();
-  ASSERT_TRUE(apply_reuse_splits(flat, std::vector<ReuseSplit>{{0, 3, 0}}, 0.25, 100).ok());
+  ASSERT_TRUE(apply_reuse_splits(flat, std::vector<ReuseSplit>{{0, 3, 0}}, 0.25, 100, {}).ok());
   EXPECT_NEAR(area(flat), 4.0, 1e-6);
 }
 
 TEST(ReuseSplit, ACentroidSplitMakesThreeTrianglesAroundTheMovedCentroid) {
   Mesh m = flat_grid();
-  ASSERT_TRUE(apply_reuse_splits(m, std::vector<ReuseSplit>{{0, 0, -2}}, 0.5, 100).ok());
+  ASSERT_TRUE(apply_reuse_splits(m, std::vector<ReuseSplit>{{0, 0, -2}}, 0.5, 100, {}).ok());
   ASSERT_EQ(m.triangle_count(), 10u);
   const Vec3f v = m.positions[9];
   EXPECT_FLOAT_EQ(v[0], 2.0f / 3.0f);  // (0 + 1 + 1) / 3
@@ -89,7 +89,7 @@ TEST(ReuseSplit, ACentroidSplitMakesThreeTrianglesAroundTheMovedCentroid) {
   EXPECT_EQ(boundary_of(m), boundary_of(flat_grid()));
   // A boundary triangle may be split at its centroid: its boundary edge stays.
   Mesh n = flat_grid();
-  ASSERT_TRUE(apply_reuse_splits(n, std::vector<ReuseSplit>{{1, 0, 0}}, 1.0, 100).ok());
+  ASSERT_TRUE(apply_reuse_splits(n, std::vector<ReuseSplit>{{1, 0, 0}}, 1.0, 100, {}).ok());
   EXPECT_EQ(boundary_of(n), boundary_of(flat_grid()));
   EXPECT_NEAR(area(n), 4.0, 1e-6);
 }
@@ -107,22 +107,42 @@ TEST(ReuseSplit, RefusesTheBoundaryASharedEdgeAndWhatIsOutOfRange) {
   Mesh fan = flat_grid();
   fan.positions.push_back({0.5f, 0.5f, 1.0f});
   fan.triangles.push_back({4, 0, 9});
-  EXPECT_EQ(apply_reuse_splits(fan, std::vector<ReuseSplit>{{0, 3, 0}}, 1.0, 100).code(),
+  EXPECT_EQ(apply_reuse_splits(fan, std::vector<ReuseSplit>{{0, 3, 0}}, 1.0, 100, {}).code(),
             StatusCode::kCorruptStream);
   // A degenerate triangle's repeated corner is no edge.
   Mesh degenerate = flat_grid();
   degenerate.triangles[0] = {0, 0, 4};
-  EXPECT_EQ(apply_reuse_splits(degenerate, std::vector<ReuseSplit>{{0, 1, 0}}, 1.0, 100).code(),
+  EXPECT_EQ(apply_reuse_splits(degenerate, std::vector<ReuseSplit>{{0, 1, 0}}, 1.0, 100, {}).code(),
             StatusCode::kCorruptStream);
   // An offset that leaves the float range.
   Mesh far = flat_grid();
-  EXPECT_EQ(apply_reuse_splits(far, std::vector<ReuseSplit>{{0, 0, INT32_MAX}}, 1e300, 100).code(),
-            StatusCode::kCorruptStream);
+  EXPECT_EQ(
+      apply_reuse_splits(far, std::vector<ReuseSplit>{{0, 0, INT32_MAX}}, 1e300, 100, {}).code(),
+      StatusCode::kCorruptStream);
   // Counts are checked before anything grows.
   Mesh big = flat_grid();
-  EXPECT_EQ(apply_reuse_splits(big, std::vector<ReuseSplit>(5, ReuseSplit{}), 1.0, 17).code(),
+  EXPECT_EQ(apply_reuse_splits(big, std::vector<ReuseSplit>(5, ReuseSplit{}), 1.0, 17, {}).code(),
             StatusCode::kLimitExceeded);
   EXPECT_EQ(big.triangle_count(), 8u);
+}
+
+// An edge between two boundary vertices (a chord) is not split: the fill rule reads the
+// region's edges between boundary vertices, which splits must leave as they are.
+TEST(ReuseSplit, RefusesAChordBetweenTwoBoundaryVertices) {
+  Mesh quad;
+  quad.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  quad.triangles = test::quad_grid(1, 1);  // (0, 1, 3), (0, 3, 2): the diagonal 0-3 inside
+  const std::vector<uint64_t> boundary = {uint64_t(0) << 32 | 1, uint64_t(1) << 32 | 3,
+                                          uint64_t(3) << 32 | 2, uint64_t(2) << 32 | 0};
+  Mesh refused = quad;
+  EXPECT_EQ(
+      apply_reuse_splits(refused, std::vector<ReuseSplit>{{0, 3, 0}}, 1.0, 100, boundary).code(),
+      StatusCode::kCorruptStream);
+  Mesh split = quad;  // without the boundary given, the same split is made
+  EXPECT_TRUE(apply_reuse_splits(split, std::vector<ReuseSplit>{{0, 3, 0}}, 1.0, 100, {}).ok());
+  // The centroid of a boundary triangle may still be split.
+  EXPECT_TRUE(
+      apply_reuse_splits(refused, std::vector<ReuseSplit>{{0, 0, 0}}, 1.0, 100, boundary).ok());
 }
 
 TEST(ReuseSplit, ManySplitsOfSplitTrianglesKeepAClosedSurfaceClosed) {
