@@ -25,6 +25,9 @@
 //      (capped where the fit leaves little room under the bound);
 //   3. marks the new frame's triangles that the reused region covers (all three corners
 //      within `max_error` of it and away from its boundary); the others are the remainder;
+//      new-frame vertices inside the reused region's footprint that are farther (up to 3x the
+//      bound) become split targets first: the reused triangle under each is split with a
+//      vertex on the new frame (format 1.8, codec/reuse_split.h), at most 4 passes;
 //   4. snaps every remainder vertex on a seam onto its nearest reused boundary vertex, keeping
 //      the targets monotone along each remainder loop (a step forward along the reused loop
 //      collapses the remainder edge instead), and closes the polygons left between the two
@@ -47,8 +50,9 @@
 //   6. decodes the plan and measures its Hausdorff distance to the new frame (samples, a grid
 //      on every triangle of both, and on the triangles near the bound a finer grid climbed to
 //      its peaks): above 0.99x `max_error` (the measure is still a sample), the residuals
-//      around the far places (found by the same measure) are rounded again, then the reuse
-//      around them is dropped and the frame planned again (a bounded number of rounds, the
+//      around the far places (found by the same measure) are rounded again, then the places
+//      inside the reused region within 3x the bound are split (as in step 3, at most 4 passes)
+//      and the reuse around the others is dropped, and the frame planned again (a bounded number of rounds, the
 //      first ones dropping only around places above 0.95x the bound, twice as many rings deep
 //      where a place comes back near an earlier drop; a plan that failed
 //      within 1.5x the bound is planned once more dropping above 0.7x from the start; then no

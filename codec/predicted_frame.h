@@ -1,4 +1,4 @@
-// Predicted frames (formats 1.1 to 1.7, spec/FORMAT.md "Predicted frame payload"): a frame
+// Predicted frames (formats 1.1 to 1.8, spec/FORMAT.md "Predicted frame payload"): a frame
 // rebuilt from the decoded frame before it. Reference triangles are reused in patches (each
 // patch a set of reference triangles the matcher mapped bijectively onto the new frame, thesis
 // ch. 4-5); each patch moves rigidly and each of its vertices then moves by a quantized
@@ -13,7 +13,9 @@
 // (codec/seam_strip.h); since format 1.6 the labels (which patch reuses each reference
 // triangle) may be coded against their neighbours (codec/label_coder.h) instead of as runs,
 // and since format 1.7 as which triangles are reused and seeds that the decoder floods over
-// them (codec/region_flood.h). This file is the shared part: the payload's
+// them (codec/region_flood.h); since format 1.8 the reused region may be refined by splits of
+// its triangles before the remainder is welded (codec/reuse_split.h). This file is the shared
+// part: the payload's
 // syntax and its decoding process. The residuals are coded as deltas from a prediction, range-coded
 // with contexts since format 1.2 (codec/residual_coder.h), zstd-compressed varints in 1.1 payloads
 // (still decoded). The decoder needs nothing else; the encoder (codec/frame_predictor) fills a
