@@ -1283,7 +1283,6 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   // The splits refine the reused region; the steps after them see it refined. Its boundary
   // edges stay, and so do its edges between boundary vertices (no split touches either), which
   // is all that the weld rule, the strip and the fill rule read of the edge index.
-  const ReusedEdges* edges = &region.edges;
   if (!frame.splits.empty()) {
     out.first_split = uint32_t(reused);
     if (Status st = apply_reuse_splits(mesh, frame.splits, step, max_elements,
@@ -1292,7 +1291,7 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
       return st.with_context("predicted frame");
   }
   const size_t region_vertices = mesh.positions.size();
-  const std::vector<uint64_t>& boundary = edges->boundary;
+  const std::vector<uint64_t>& boundary = region.edges.boundary;
   MC_ASSIGN_OR_RETURN(std::vector<Triangle> remainder,
                       resolve_remainder(frame, mesh, boundary, step, max_elements, mesh.positions));
   const size_t fresh = mesh.positions.size() - reused;
@@ -1313,7 +1312,8 @@ StatusOr<DecodedFrame> reconstruct(const DecodedFrame& reference, const Predicte
   }
   std::vector<Triangle> fill;
   if (frame.derived_fill) {
-    MC_ASSIGN_OR_RETURN(fill, decoded_fill(mesh, region_vertices, *edges, boundary, remainder));
+    MC_ASSIGN_OR_RETURN(fill,
+                        decoded_fill(mesh, region_vertices, region.edges, boundary, remainder));
     if (mesh.triangles.size() + remainder.size() + fill.size() > max_elements)
       return limit_exceeded("predicted frame: more than " + std::to_string(max_elements) +
                             " triangles with the seam fill");
