@@ -6,9 +6,12 @@
 // predicted frames' shares of the stream's decode time. mcbench, which uses the original frames for
 // Draco, stays the reference for the decode target; this tool is for iterating on the decoder.
 //
-// Usage: bench_decode [--runs N] [--stream-only] [--original FRAMES] STREAM.mcs
+// Usage: bench_decode [--runs N] [--stream-only] [--original FRAMES] [--per-frame] STREAM.mcs
 //   --stream-only: no Draco side, for profiling the decoder alone.
 //   --original FRAMES: Draco side from these frames (a directory, glob or pattern).
+//   --per-frame: also a table of each predicted frame: what its payload holds and its decoding
+//     time from its decoded reference (best of --runs) against Draco's decoding of the same
+//     decoded frame, to find the kind of frame where the decoder is slow.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -23,6 +26,7 @@
 #include "codec/frame_source.h"
 #include "codec/keyframe_codec.h"
 #include "codec/mesh_io.h"
+#include "codec/predicted_frame.h"
 #include "format/byte_io.h"
 #include "format/file_io.h"
 
@@ -63,7 +67,57 @@ StatusOr<StreamTimes> time_stream(const std::vector<uint8_t>& stream, int runs,
   return best;
 }
 
-int run(const std::string& path, int runs, bool stream_only, const std::string& original) {
+// Best of `runs` timings of `f`, in microseconds.
+template <class F>
+double best_us(int runs, F f) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < runs; ++r) {
+    const auto start = Clock::now();
+    if (!f()) return -1;
+    best = std::min(best, seconds_since(start));
+  }
+  return best * 1e6;
+}
+
+int per_frame(const std::vector<uint8_t>& stream, int runs) {
+  auto decoder = Decoder::open(std::make_unique<fmt::MemorySource>(stream));
+  if (!decoder.ok()) return 2;
+  const fmt::SequenceHeader& header = decoder->header();
+  KeyframeSettings ks;
+  ks.quantization_bits = header.quantization_bits;
+  ks.compression_level = header.compression_level;
+  std::printf("frame  bytes patches residuals splits remainder strip  decode_us draco_us  ratio\n");
+  double sum = 0, draco_sum = 0;
+  DecodedFrame reference;
+  for (uint32_t f = 0; f < decoder->frame_count(); ++f) {
+    auto state = decoder->decode_frame_state(f);
+    auto payload = decoder->frame_payload(f);
+    if (!state.ok() || !payload.ok()) return 2;
+    if (decoder->frames()[f].type == fmt::FrameType::kPredicted) {
+      const uint16_t minor = decoder->format_minor();
+      auto parsed = parse_predicted_frame(*payload, reference.mesh, UINT32_MAX, minor);
+      auto draco = encode_keyframe(state->mesh, ks);
+      if (!parsed.ok() || !draco.ok()) return 2;
+      const double us = best_us(runs, [&] {
+        return decode_predicted_frame(*payload, reference, header.quantization_bits, UINT32_MAX,
+                                      minor)
+            .ok();
+      });
+      const double draco_us = best_us(runs, [&] { return decode_keyframe(*draco).ok(); });
+      sum += us, draco_sum += draco_us;
+      std::printf("%5u %6zu %7zu %9zu %6zu %9zu %5u %10.0f %8.0f %6.2f\n", f, payload->size(),
+                  parsed->patches.size(), parsed->residuals.size(), parsed->splits.size(),
+                  parsed->remainder.size(), parsed->strip_triangles, us, draco_us, us / draco_us);
+    }
+    reference = std::move(*state);
+  }
+  std::printf("predicted frames: decode %.0f us / Draco %.0f us = %.3f\n", sum, draco_sum,
+              sum / draco_sum);
+  return 0;
+}
+
+int run(const std::string& path, int runs, bool stream_only, const std::string& original,
+        bool frames_table) {
   auto stream = fmt::read_file(path);
   if (!stream.ok()) {
     std::fprintf(stderr, "bench_decode: %s\n", stream.status().to_string().c_str());
@@ -74,6 +128,10 @@ int run(const std::string& path, int runs, bool stream_only, const std::string& 
   if (!times.ok()) {
     std::fprintf(stderr, "bench_decode: %s: %s\n", path.c_str(),
                  times.status().to_string().c_str());
+    return 2;
+  }
+  if (frames_table && per_frame(*stream, runs) != 0) {
+    std::fprintf(stderr, "bench_decode: %s: the per-frame table failed\n", path.c_str());
     return 2;
   }
   if (stream_only) {
@@ -138,13 +196,15 @@ int run(const std::string& path, int runs, bool stream_only, const std::string& 
 
 int main(int argc, char** argv) {
   int runs = 20;
-  bool stream_only = false;
+  bool stream_only = false, frames_table = false;
   std::string path, original;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--runs") == 0 && i + 1 < argc) {
       runs = std::max(1, std::atoi(argv[++i]));
     } else if (std::strcmp(argv[i], "--stream-only") == 0) {
       stream_only = true;
+    } else if (std::strcmp(argv[i], "--per-frame") == 0) {
+      frames_table = true;
     } else if (std::strcmp(argv[i], "--original") == 0 && i + 1 < argc) {
       original = argv[++i];
     } else if (path.empty() && argv[i][0] != '-') {
@@ -152,14 +212,16 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: bench_decode [--runs N] [--stream-only] [--original FRAMES] STREAM.mcs\n");
+          "usage: bench_decode [--runs N] [--stream-only] [--original FRAMES] [--per-frame] "
+          "STREAM.mcs\n");
       return 1;
     }
   }
   if (path.empty()) {
     std::fprintf(stderr,
-                 "usage: bench_decode [--runs N] [--stream-only] [--original FRAMES] STREAM.mcs\n");
+                 "usage: bench_decode [--runs N] [--stream-only] [--original FRAMES] [--per-frame] "
+                 "STREAM.mcs\n");
     return 1;
   }
-  return run(path, runs, stream_only, original);
+  return run(path, runs, stream_only, original, frames_table);
 }

@@ -34,6 +34,8 @@ class Decoder {
   const std::vector<fmt::FrameInfo>& frames() const { return reader_->frames(); }
   const std::optional<std::string>& metadata() const { return reader_->metadata(); }
   uint32_t frame_count() const { return uint32_t(reader_->frames().size()); }
+  // The stream's format minor version (1.minor), which predicted payloads are parsed by.
+  uint16_t format_minor() const { return reader_->format_minor(); }
 
   // Decodes frame `index` (any order; sequential access is cheapest).
   StatusOr<Mesh> decode_frame(uint32_t index);
