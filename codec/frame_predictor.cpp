@@ -462,6 +462,7 @@ class Planner {
   std::vector<Vec3d> normals_;
   std::vector<Vec3> t_normals_;
   std::optional<match::ClosestPointFinder> t_finder_;
+  std::optional<match::IcpTarget> t_icp_;  // T_ made ready once for every alignment to it
   std::vector<match::AreaSample> t_samples_;           // of the new frame, for the check
   std::optional<match::ClosestPointFinder> a_finder_;  // of the reused region (cover, zip)
   std::vector<Triangle> a_triangles_;                  // its triangles (canonical indices)
@@ -588,6 +589,8 @@ Status Planner::prepare() {
   edge_length_ = R_.triangle_count() ? length_sum / double(3 * R_.triangle_count()) : 0.0;
   MC_ASSIGN_OR_RETURN(match::ClosestPointFinder finder, match::ClosestPointFinder::build(T_));
   t_finder_.emplace(std::move(finder));
+  MC_ASSIGN_OR_RETURN(match::IcpTarget icp_target, match::IcpTarget::make(T_));
+  t_icp_.emplace(std::move(icp_target));
   t_samples_ = samples_by_triangle(T_, kCheckSamples, kCheckSeed);
   return Status();
 }
@@ -2088,7 +2091,7 @@ constexpr int kBorderPasses = 3;
 constexpr double kBorderWeight = 0.5;
 
 std::vector<match::RigidTransform> agreeing_region_motions(
-    const Surface& reference, std::span<const Vec3d> normals, const Surface& target,
+    const Surface& reference, std::span<const Vec3d> normals, const match::IcpTarget& target,
     std::span<const std::vector<uint32_t>> regions, const match::RigidTransform& start,
     const match::IcpOptions& icp) {
   std::vector<Surface> meshes;
@@ -2243,7 +2246,7 @@ std::vector<PatchInfo> Planner::component_patches(bool deformed, bool* deforming
   for (auto& [root, tris] : components) {
     if (tris.size() < options_.min_component_triangles) continue;
     auto fit =
-        match::icp_align(match::local_patch(R_, tris).mesh, T_, match::RigidTransform(), icp);
+        match::icp_align(match::local_patch(R_, tris).mesh, *t_icp_, match::RigidTransform(), icp);
     if (!fit.ok()) continue;  // e.g. no pair survived the rejection: not this component
     if (fit->rms <= tol_) {
       const uint32_t seed = tris[0];
@@ -2265,7 +2268,7 @@ std::vector<PatchInfo> Planner::component_patches(bool deformed, bool* deforming
     std::vector<std::vector<uint32_t>> parts;
     for (Region& r : regions) parts.push_back(std::move(r.triangles));
     const std::vector<match::RigidTransform> motions =
-        agreeing_region_motions(R_, normals_, T_, parts, fit->transform, local);
+        agreeing_region_motions(R_, normals_, *t_icp_, parts, fit->transform, local);
     const std::shared_ptr<const DeformedImages> images =
         deformed ? fit_deformation(tris, parts, motions) : nullptr;
     for (size_t r = 0; r < parts.size(); ++r)

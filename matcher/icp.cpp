@@ -68,6 +68,7 @@ class Target {
     return best;
   }
   const Vec3& normal(uint32_t t) const { return normals_[t]; }
+  const Surface& surface() const { return s_; }
   // The target's vertex normals interpolated at a hit (unit; the face normal where they
   // cancel).
   Vec3 smooth_normal(const Hit& h) const {
@@ -258,22 +259,34 @@ RigidTransform solve_step(const Mat6& A, const Vec6& b, IcpObjective objective,
   return step;
 }
 
+bool all_finite(const std::vector<Vec3>& v) {
+  return std::all_of(v.begin(), v.end(), [](const Vec3& p) { return p.allFinite(); });
+}
+
+Status check_target(const Surface& target) {
+  if (target.triangle_count() == 0) return invalid_argument("icp: empty source or target patch");
+  for (const Tri& t : target.triangles)
+    for (uint32_t v : t)
+      if (v >= target.vertex_count()) return invalid_argument("icp: bad target triangle");
+  if (!all_finite(target.positions)) return invalid_argument("icp: non-finite position");
+  return Status::ok_status();
+}
+
+Status check_source(const Surface& source, const IcpConstraint* c) {
+  if (source.vertex_count() == 0) return invalid_argument("icp: empty source or target patch");
+  if (c != nullptr && c->source_points.size() != c->target_points.size())
+    return invalid_argument("icp: constraint point counts differ");
+  if (!all_finite(source.positions) ||
+      (c != nullptr && (!all_finite(c->source_points) || !all_finite(c->target_points))))
+    return invalid_argument("icp: non-finite position");
+  return Status::ok_status();
+}
 
 Status check_inputs(const Surface& source, const Surface& target, const IcpConstraint* c) {
   if (source.vertex_count() == 0 || target.triangle_count() == 0)
     return invalid_argument("icp: empty source or target patch");
-  for (const Tri& t : target.triangles)
-    for (uint32_t v : t)
-      if (v >= target.vertex_count()) return invalid_argument("icp: bad target triangle");
-  if (c != nullptr && c->source_points.size() != c->target_points.size())
-    return invalid_argument("icp: constraint point counts differ");
-  auto finite = [](const std::vector<Vec3>& v) {
-    return std::all_of(v.begin(), v.end(), [](const Vec3& p) { return p.allFinite(); });
-  };
-  if (!finite(source.positions) || !finite(target.positions) ||
-      (c != nullptr && (!finite(c->source_points) || !finite(c->target_points))))
-    return invalid_argument("icp: non-finite position");
-  return Status::ok_status();
+  MC_RETURN_IF_ERROR(check_target(target));
+  return check_source(source, c);
 }
 
 // The source side: vertex positions and normals, optionally every `stride`-th vertex only
@@ -423,15 +436,21 @@ StatusOr<IcpResult> at_boundary(const Body& body) {
   }
 }
 
+// ICP of `source` against a built target (icp_align's sampling of the source).
+IcpResult align_to(const Surface& source, const Target& t, const RigidTransform& initial,
+                   const IcpOptions& opt, const IcpConstraint* c) {
+  const size_t n = source.vertex_count(), cap = opt.max_source_points;
+  const size_t stride = cap > 0 && n > cap ? (n + cap - 1) / cap : 1;
+  return run_icp(make_source(source, opt, stride), t, initial, opt, c);
+}
+
 StatusOr<IcpResult> guarded_icp(const Surface& source, const Surface& target,
                                 const RigidTransform& initial, const IcpOptions& opt,
                                 const IcpConstraint* c) {
   MC_RETURN_IF_ERROR(check_inputs(source, target, c));
   return at_boundary([&] {
     const Target t(target, opt.objective != IcpObjective::kPointToPlane);
-    const size_t n = source.vertex_count(), cap = opt.max_source_points;
-    const size_t stride = cap > 0 && n > cap ? (n + cap - 1) / cap : 1;
-    return run_icp(make_source(source, opt, stride), t, initial, opt, c);
+    return align_to(source, t, initial, opt, c);
   });
 }
 
@@ -480,6 +499,38 @@ StatusOr<IcpResult> icp_align(const Surface& source, const Surface& target,
                               const RigidTransform& initial, const IcpOptions& options,
                               const IcpConstraint* constraint) {
   return guarded_icp(source, target, initial, options, constraint);
+}
+
+// The vertex normals are made whatever the objective, so one target serves both.
+struct IcpTarget::Impl {
+  explicit Impl(const Surface& s) : target(s, true) {}
+  Target target;
+};
+
+IcpTarget::IcpTarget(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+IcpTarget::IcpTarget(IcpTarget&&) noexcept = default;
+IcpTarget& IcpTarget::operator=(IcpTarget&&) noexcept = default;
+IcpTarget::~IcpTarget() = default;
+
+StatusOr<IcpTarget> IcpTarget::make(const Surface& target) {
+  MC_RETURN_IF_ERROR(check_target(target));
+  try {
+    return IcpTarget(std::make_unique<Impl>(target));
+  } catch (const std::bad_alloc&) {
+    return limit_exceeded("icp: out of memory");
+  } catch (const std::exception& e) {
+    return internal_error(std::string("icp: ") + e.what());
+  }
+}
+
+const Surface& IcpTarget::surface() const { return impl_->target.surface(); }
+
+StatusOr<IcpResult> icp_align(const Surface& source, const IcpTarget& target,
+                              const RigidTransform& initial, const IcpOptions& options,
+                              const IcpConstraint* constraint) {
+  MC_RETURN_IF_ERROR(check_source(source, constraint));
+  return at_boundary(
+      [&] { return align_to(source, target.impl_->target, initial, options, constraint); });
 }
 
 Eigen::Matrix3d seed_frame(const Patch& patch, double radius, bool* ambiguous) {

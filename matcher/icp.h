@@ -27,7 +27,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -122,6 +122,36 @@ struct IcpResult {
 // ICP from a given initial transform (e.g. identity, the codec's small-motion fast path).
 // Fails for empty patches, mismatched constraint arrays or a non-finite result.
 StatusOr<IcpResult> icp_align(const Surface& source, const Surface& target,
+                              const RigidTransform& initial, const IcpOptions& options = {},
+                              const IcpConstraint* constraint = nullptr);
+
+// A target surface made ready once for many icp_align() calls against it: its k-d tree,
+// incidence, normals and open-boundary features. The encoder aligns every component and
+// every region of a deforming component (about 300 triangles each) to the same new frame;
+// building these per call made that quadratic in the frame's size (a 30k-vertex frame of
+// blobs: about 200 regions, four alignments each). It reads `target`, which must outlive it,
+// and serves one call at a time (a query keeps state).
+class IcpTarget {
+ public:
+  // kInvalidArgument for a target without triangles, with a corner out of range or a
+  // non-finite position (as icp_align()).
+  static StatusOr<IcpTarget> make(const Surface& target);
+  IcpTarget(IcpTarget&&) noexcept;
+  IcpTarget& operator=(IcpTarget&&) noexcept;
+  ~IcpTarget();
+
+  const Surface& surface() const;
+
+ private:
+  struct Impl;
+  explicit IcpTarget(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  friend StatusOr<IcpResult> icp_align(const Surface&, const IcpTarget&, const RigidTransform&,
+                                       const IcpOptions&, const IcpConstraint*);
+};
+
+// icp_align() against a prepared target: the same result as against its surface.
+StatusOr<IcpResult> icp_align(const Surface& source, const IcpTarget& target,
                               const RigidTransform& initial, const IcpOptions& options = {},
                               const IcpConstraint* constraint = nullptr);
 

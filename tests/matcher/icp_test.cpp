@@ -322,6 +322,59 @@ TEST(Icp, BadInputsAreErrors) {
   EXPECT_FALSE(icp_align(t, nan, RigidTransform{}).ok());
 }
 
+// A target made ready once (IcpTarget) gives every alignment the result icp_align() gives
+// against the surface itself, for either objective, with or without a constraint, however many
+// alignments it serves; and it refuses what icp_align() refuses.
+TEST(Icp, PreparedTargetAlignsAsTheSurfaceDoes) {
+  const RigidTransform truth = make_transform(4, {0.2, 1, 0.1}, {0.02, 0.01, -0.03});
+  const Surface src = test::lumpy_sphere(40, 80);
+  const Surface tgt = moved(test::lumpy_sphere(33, 70), truth);
+  auto prepared = IcpTarget::make(tgt);
+  ASSERT_TRUE(prepared.ok());
+  EXPECT_EQ(&prepared->surface(), &tgt);
+  IcpOptions symmetric;
+  symmetric.objective = IcpObjective::kSymmetric;
+  IcpConstraint pull;
+  pull.source_points = {src.positions[0], src.positions[7]};
+  pull.target_points = {truth.apply(src.positions[0]) + Vec3(0.01, 0, 0),
+                        truth.apply(src.positions[7])};
+  pull.weight = 0.5;
+  int patches = 0;
+  for (uint32_t seed : {0u, 900u, 2500u}) {
+    auto sp = extract_patch(src, make_patch_context(src), {seed, 0.3, 0.3}, {.area = 1.0});
+    ASSERT_TRUE(sp.ok());
+    if (!sp->valid()) continue;
+    ++patches;
+    for (const IcpOptions& options : {IcpOptions{}, symmetric})
+      for (const IcpConstraint* c :
+           {static_cast<const IcpConstraint*>(nullptr), static_cast<const IcpConstraint*>(&pull)}) {
+        auto direct = icp_align(sp->mesh, tgt, RigidTransform{}, options, c);
+        auto via = icp_align(sp->mesh, *prepared, RigidTransform{}, options, c);
+        ASSERT_TRUE(direct.ok() && via.ok());
+        EXPECT_EQ(via->transform.rotation, direct->transform.rotation);
+        EXPECT_EQ(via->transform.translation, direct->transform.translation);
+        EXPECT_EQ(via->iterations, direct->iterations);
+        EXPECT_EQ(via->inliers, direct->inliers);
+        EXPECT_EQ(via->rms, direct->rms);
+      }
+  }
+  EXPECT_GE(patches, 2);
+  EXPECT_FALSE(IcpTarget::make(Surface{}).ok());
+  Surface broken = test::tetrahedron();
+  broken.triangles.push_back({0, 1, 9});
+  EXPECT_FALSE(IcpTarget::make(broken).ok());
+  Surface nan = test::tetrahedron();
+  nan.positions[0].x() = std::nan("");
+  EXPECT_FALSE(IcpTarget::make(nan).ok());
+  const Surface t = test::tetrahedron();
+  auto tetra = IcpTarget::make(t);
+  ASSERT_TRUE(tetra.ok());
+  EXPECT_FALSE(icp_align(Surface{}, *tetra, RigidTransform{}).ok());
+  IcpConstraint uneven;
+  uneven.source_points.push_back(Vec3::Zero());
+  EXPECT_FALSE(icp_align(t, *tetra, RigidTransform{}, {}, &uneven).ok());
+}
+
 TEST(Icp, TransformAlgebra) {
   const RigidTransform a = make_transform(30, {1, 1, 0}, {1, 2, 3});
   const RigidTransform b = make_transform(-70, {0, 1, 1}, {-1, 0, 2});
