@@ -107,7 +107,11 @@ struct PredictorOptions {
   // Where a component that one motion does not fit leaves a remainder with its regions' rigid
   // images, it is planned once more with the images of its non-rigid fit
   // (matcher/nonrigid_fit.h; components of up to 100,000 vertices); the smallest payload wins.
-  bool deformed_reuse = true;
+  // Off by default since session 23: with the splits of format 1.8 that second plan no longer
+  // pays for its time (tvmc-collision 103,474 bytes with it, 103,525 without, in 65% of the
+  // time; blobs48 116,432 with it, 110,897 without, in half; spec/MATCHING.md "Non-rigid
+  // images").
+  bool deformed_reuse = false;
   // A frame with the previous input frame's triangles is coded first by the exact vertex
   // correspondence (codec/same_connectivity.h); the sources above only when that fails.
   bool same_connectivity = true;

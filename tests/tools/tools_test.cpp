@@ -134,11 +134,11 @@ TEST_F(ToolsTest, DracoGlbCodesPredictedFramesAtTheStreamsQp) {
   EXPECT_LT(bytes->size(), fs::file_size(path("ply/frame_0003.ply")) / 3);
 }
 
-// The encoder's switches that trade size for time or for a simpler stream: --no-deformed
-// plans a deforming component with its rigid images only, --no-strip keeps the seam strip in
-// the Draco remainder. tvmc-collision frame 44 from a keyframe of frame 43 is one that the
-// non-rigid fit plans smaller, with a strip.
-TEST_F(ToolsTest, NoDeformedAndNoStripSwitchTheirStages) {
+// The encoder's switches that trade size for time or for a simpler stream: --deformed also
+// plans a deforming component from its non-rigid fit (off by default, as --no-deformed says),
+// --no-strip keeps the seam strip in the Draco remainder. tvmc-collision frame 44 from a
+// keyframe of frame 43 is one that the non-rigid fit plans smaller, with a strip.
+TEST_F(ToolsTest, DeformedAndNoStripSwitchTheirStages) {
   std::string pair;
   for (const char* name : {"mesh_0043.obj", "mesh_0044.obj"})
     pair.append(" ").append((kTvmc / name).string());
@@ -150,18 +150,20 @@ TEST_F(ToolsTest, NoDeformedAndNoStripSwitchTheirStages) {
     *report = nlohmann::json::parse(in);
     ASSERT_EQ((*report)["frames"][1]["type"], "predicted") << flags;
   };
-  nlohmann::json full, rigid, no_strip;
-  ASSERT_NO_FATAL_FAILURE(encode("full", "", &full));
+  nlohmann::json full, plain, rigid, no_strip;
+  ASSERT_NO_FATAL_FAILURE(encode("full", " --deformed", &full));
+  ASSERT_NO_FATAL_FAILURE(encode("plain", "", &plain));
   ASSERT_NO_FATAL_FAILURE(encode("rigid", " --no-deformed", &rigid));
   ASSERT_NO_FATAL_FAILURE(encode("no_strip", " --no-strip", &no_strip));
   EXPECT_EQ(full["frames"][1]["predictor"]["source"], "deformed components");
   EXPECT_NE(rigid["frames"][1]["predictor"]["source"], "deformed components");
+  EXPECT_EQ(plain["frames"][1]["bytes"], rigid["frames"][1]["bytes"]);
   EXPECT_LT(full["frames"][1]["bytes"].get<uint64_t>(),
             rigid["frames"][1]["bytes"].get<uint64_t>());
-  EXPECT_GT(full["frames"][1]["strip_bytes"].get<uint64_t>(), 0u);
+  EXPECT_GT(plain["frames"][1]["strip_bytes"].get<uint64_t>(), 0u);
   EXPECT_EQ(no_strip["frames"][1]["strip_bytes"].get<uint64_t>(), 0u);
   // Either way within the bound.
-  for (const nlohmann::json* r : {&full, &rigid, &no_strip})
+  for (const nlohmann::json* r : {&full, &plain, &rigid, &no_strip})
     EXPECT_LE((*r)["frames"][1]["error"]["hausdorff_rel"].get<double>(), 1e-3);
 }
 
