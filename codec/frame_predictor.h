@@ -107,11 +107,11 @@ struct PredictorOptions {
   // Where a component that one motion does not fit leaves a remainder with its regions' rigid
   // images, it is planned once more with the images of its non-rigid fit
   // (matcher/nonrigid_fit.h; components of up to 100,000 vertices); the smallest payload wins.
-  // Off by default since session 23: with the splits of format 1.8 that second plan no longer
-  // pays for its time (tvmc-collision 103,474 bytes with it, 103,525 without, in 65% of the
-  // time; blobs48 116,432 with it, 110,897 without, in half; spec/MATCHING.md "Non-rigid
-  // images").
-  bool deformed_reuse = false;
+  // Since the splits of format 1.8 it pays on some sequences and not on others (session 23:
+  // tvmc-collision 103,474 bytes with it, 103,525 without, in 1.5x the time; blobs48 116,432
+  // against 110,897, in 1.9x; 30k-vertex blobs 105,595 against 121,681 over 6 frames, in 6x;
+  // spec/MATCHING.md "Non-rigid images"). On by default: the smaller streams first.
+  bool deformed_reuse = true;
   // A frame with the previous input frame's triangles is coded first by the exact vertex
   // correspondence (codec/same_connectivity.h); the sources above only when that fails.
   bool same_connectivity = true;

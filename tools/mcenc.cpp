@@ -39,7 +39,7 @@ struct Options {
   bool errors = true;
   bool strip = true;
   bool splits = true;
-  bool deformed = false;
+  bool deformed = true;
   double fps = 0.0;
   int threads = 0;
   bool quiet = false;
@@ -318,9 +318,9 @@ int main(int argc, char** argv) {
                "drop the reuse where it stays too far from the new frame instead of splitting "
                "reused triangles there (no format 1.8 splits)");
   app.add_flag("--deformed,!--no-deformed", o.deformed,
-               "also plan a deforming component from its non-rigid fit where its rigid images "
-               "leave a remainder (slower; since reuse splits rarely smaller; --no-deformed, "
-               "the default, turns it off)");
+               "--deformed (the default) also plans a deforming component from its non-rigid "
+               "fit; --no-deformed does not (much faster encoding of deforming surfaces; larger "
+               "or smaller streams, see the README)");
   app.add_flag("!--no-errors", o.errors, "skip measuring each decoded frame's error");
   app.add_option("--fps", o.fps, "frame rate stored in the stream (default: unknown)");
   app.add_option("--threads", o.threads,

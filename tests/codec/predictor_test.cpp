@@ -531,7 +531,6 @@ TEST(Predictor, DeformedComponentsWhereTheirPlanIsSmaller) {
   // small as the deformed one (2,038 bytes each, session 22).
   PredictorOptions deformed, rigid;
   deformed.reuse_splits = rigid.reuse_splits = false;
-  deformed.deformed_reuse = true;  // not the default since session 23
   rigid.deformed_reuse = false;
   TvmcPrediction with, without;
   ASSERT_NO_FATAL_FAILURE(predict_tvmc_from_keyframe(dir, 42, &with, deformed));

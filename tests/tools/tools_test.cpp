@@ -134,10 +134,11 @@ TEST_F(ToolsTest, DracoGlbCodesPredictedFramesAtTheStreamsQp) {
   EXPECT_LT(bytes->size(), fs::file_size(path("ply/frame_0003.ply")) / 3);
 }
 
-// The encoder's switches that trade size for time or for a simpler stream: --deformed also
-// plans a deforming component from its non-rigid fit (off by default, as --no-deformed says),
-// --no-strip keeps the seam strip in the Draco remainder. tvmc-collision frame 44 from a
-// keyframe of frame 43 is one that the non-rigid fit plans smaller, with a strip.
+// The encoder's switches that trade size for time or for a simpler stream: --no-deformed
+// plans a deforming component with its rigid images only (--deformed, the default, also from
+// its non-rigid fit), --no-strip keeps the seam strip in the Draco remainder. tvmc-collision
+// frame 44 from a keyframe of frame 43 is one that the non-rigid fit plans smaller, with a
+// strip.
 TEST_F(ToolsTest, DeformedAndNoStripSwitchTheirStages) {
   std::string pair;
   for (const char* name : {"mesh_0043.obj", "mesh_0044.obj"})
@@ -157,7 +158,7 @@ TEST_F(ToolsTest, DeformedAndNoStripSwitchTheirStages) {
   ASSERT_NO_FATAL_FAILURE(encode("no_strip", " --no-strip", &no_strip));
   EXPECT_EQ(full["frames"][1]["predictor"]["source"], "deformed components");
   EXPECT_NE(rigid["frames"][1]["predictor"]["source"], "deformed components");
-  EXPECT_EQ(plain["frames"][1]["bytes"], rigid["frames"][1]["bytes"]);
+  EXPECT_EQ(plain["frames"][1]["bytes"], full["frames"][1]["bytes"]);
   EXPECT_LT(full["frames"][1]["bytes"].get<uint64_t>(),
             rigid["frames"][1]["bytes"].get<uint64_t>());
   EXPECT_GT(plain["frames"][1]["strip_bytes"].get<uint64_t>(), 0u);
