@@ -109,8 +109,9 @@ struct PredictorOptions {
   // (matcher/nonrigid_fit.h; components of up to 100,000 vertices); the smallest payload wins.
   // Since the splits of format 1.8 it pays on some sequences and not on others (session 23:
   // tvmc-collision 103,474 bytes with it, 103,525 without, in 1.5x the time; blobs48 116,432
-  // against 110,897, in 1.9x; 30k-vertex blobs 105,595 against 121,681 over 6 frames, in 6x;
-  // spec/MATCHING.md "Non-rigid images"). On by default: the smaller streams first.
+  // against 110,897, in 1.9x the CPU time; 6 frames of 30k-vertex blobs 105,595 against
+  // 121,681, in 1,157 s with session 22's encoder against 185 s; spec/MATCHING.md "Non-rigid
+  // images"). On by default: the smaller streams first.
   bool deformed_reuse = true;
   // A frame with the previous input frame's triangles is coded first by the exact vertex
   // correspondence (codec/same_connectivity.h); the sources above only when that fails.
