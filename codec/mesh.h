@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace mc {
@@ -51,5 +52,25 @@ struct Box3f {
 };
 
 Box3f bounding_box(const Mesh& mesh);
+
+// The triangles at each vertex, by a counting sort of the corners: vertex v's are `at(v)`,
+// ascending (a triangle with a corner twice is there twice). The flood of format 1.7 and the
+// reuse splits of 1.8 read one.
+struct VertexTriangles {
+  std::vector<uint32_t> first;      // vertex count + 1 offsets into `triangles`
+  std::vector<uint32_t> triangles;  // triangle indices
+
+  std::span<const uint32_t> at(uint32_t v) const {
+    if (size_t(v) + 1 >= first.size()) return {};
+    return std::span<const uint32_t>(triangles).subspan(first[v], first[v + 1] - first[v]);
+  }
+};
+
+// The incidence of `triangles` over vertices 0..vertices-1 (corners at or past `vertices` are
+// left out).
+VertexTriangles vertex_triangles(std::span<const Triangle> triangles, size_t vertices);
+// The same of just the triangles f with only[f] != 0 (those past the end of `only` left out).
+VertexTriangles vertex_triangles(std::span<const Triangle> triangles, size_t vertices,
+                                 std::span<const uint32_t> only);
 
 }  // namespace mc

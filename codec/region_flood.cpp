@@ -14,24 +14,10 @@ std::vector<uint32_t> flood_labels(std::span<const Triangle> triangles, size_t v
                                    std::span<const RegionSeed> seeds, size_t* unreached) {
   const size_t n = std::min(triangles.size(), reused.size());
   std::vector<uint32_t> labels(triangles.size(), 0);
-  // The reused triangles at each vertex, ascending: a counting sort by corner, after which
-  // vertex v's triangles are at[end[v - 1] .. end[v]) (end[-1] = 0). Corners at or past
-  // `vertices` are left out.
-  std::vector<uint32_t> end(vertices + 1, 0);
-  size_t count = 0, corners = 0;
-  for (size_t f = 0; f < n; ++f) {
-    if (!reused[f]) continue;
-    ++count;
-    for (uint32_t v : triangles[f])
-      if (v < vertices) ++end[v + 1], ++corners;
-  }
-  for (size_t v = 1; v <= vertices; ++v) end[v] += end[v - 1];
-  // Neither array needs its zeros: every entry read is written first.
-  const std::unique_ptr<uint32_t[]> at(new uint32_t[corners + 1]);
-  for (size_t f = 0; f < n; ++f)
-    if (reused[f])
-      for (uint32_t v : triangles[f])
-        if (v < vertices) at[end[v]++] = uint32_t(f);
+  // The reused triangles at each vertex, ascending (corners at or past `vertices` left out).
+  const VertexTriangles at = vertex_triangles(triangles.first(n), vertices, reused);
+  const size_t count = size_t(std::count_if(reused.begin(), reused.begin() + ptrdiff_t(n),
+                                            [](uint32_t r) { return r != 0; }));
   // Breadth first over triangles; a corner spreads the label of the first triangle taken
   // from the queue that has it, once, so each entry of `at` is read once.
   std::vector<uint8_t> spread(vertices, 0);
@@ -49,9 +35,8 @@ std::vector<uint32_t> flood_labels(std::span<const Triangle> triangles, size_t v
       if (v >= vertices || spread[v]) continue;
       spread[v] = 1;
       // Branch-free: whether a triangle is new there is a coin toss.
-      const uint32_t* first = at.get() + (v == 0 ? 0 : end[v - 1]);
-      const uint32_t* last = at.get() + end[v];
-      for (const uint32_t* g = first; g != last; ++g) {
+      const std::span<const uint32_t> around = at.at(v);
+      for (const uint32_t* g = around.data(); g != around.data() + around.size(); ++g) {
         const uint32_t old = label[*g];
         const uint32_t fresh = old == 0;
         label[*g] = old | (l & (0u - fresh));

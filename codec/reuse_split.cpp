@@ -78,17 +78,7 @@ ReuseRefiner::ReuseRefiner(Mesh& mesh, std::span<const uint64_t> boundary)
 }
 
 void ReuseRefiner::index_triangles() {
-  const size_t n = mesh_.positions.size();
-  first_.assign(n + 1, 0);
-  for (const Triangle& t : mesh_.triangles)
-    for (uint32_t v : t)
-      if (v < n) ++first_[v + 1];
-  for (size_t v = 0; v < n; ++v) first_[v + 1] += first_[v];
-  incident_.resize(first_[n]);
-  std::vector<uint32_t> at(first_.begin(), first_.end() - 1);
-  for (uint32_t f = 0; f < mesh_.triangles.size(); ++f)
-    for (uint32_t v : mesh_.triangles[f])
-      if (v < n) incident_[at[v]++] = f;
+  incidence_ = vertex_triangles(mesh_.triangles, mesh_.positions.size());
   budget_ = kSplitWorkBase + kSplitWorkFactor * uint64_t(mesh_.triangles.size());
   indexed_ = true;
 }
@@ -111,12 +101,11 @@ StatusOr<std::pair<int, uint32_t>> ReuseRefiner::edge_owners(uint32_t from, uint
         return;
       }
   };
-  const size_t begin = from + size_t(1) < first_.size() ? first_[from] : 0;
-  const size_t end = from + size_t(1) < first_.size() ? first_[from + 1] : 0;
+  const std::span<const uint32_t> at = incidence_.at(from);
   const auto more = added_.find(from);
-  work_ += (end - begin) + (more == added_.end() ? 0 : more->second.size());
+  work_ += at.size() + (more == added_.end() ? 0 : more->second.size());
   if (work_ > budget_) return limit_exceeded("reuse splits: past the work bound");
-  for (size_t i = begin; i < end; ++i) visit(incident_[i]);
+  for (uint32_t f : at) visit(f);
   if (more != added_.end())
     for (uint32_t f : more->second) visit(f);
   return std::pair<int, uint32_t>(count, first);

@@ -79,11 +79,11 @@ class ReuseRefiner {
 
   Mesh& mesh_;
   std::vector<uint8_t> on_boundary_;  // per vertex of the unsplit region
-  // Built at the first edge split: the triangles at each vertex then (CSR), and those that
+  // Built at the first edge split: the triangles at each vertex then, and those that
   // came to a vertex since. An entry may be stale (a split took the vertex from the triangle):
   // a scan checks the triangle itself.
   bool indexed_ = false;
-  std::vector<uint32_t> first_, incident_;
+  VertexTriangles incidence_;
   std::unordered_map<uint32_t, std::vector<uint32_t>> added_;
   uint64_t work_ = 0, budget_ = 0;
 };
