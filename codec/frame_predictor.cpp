@@ -218,6 +218,51 @@ std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestP
   return hits;
 }
 
+// The closest points of fit_offsets() after a step that moved the vertices of `surface`
+// marked in `stepped`, from the hits before it (the same as closest_points() gives but where
+// two triangles are equally near). A point of the surface that did not move keeps its hit on
+// the new frame. A point of the new frame whose closest triangle did not move can only come
+// nearer to a moved one: those are searched within the old distance, which a point away from
+// them leaves after a few box tests; the others are searched again.
+void update_hits(const Surface& surface, std::span<const uint8_t> stepped,
+                 const match::ClosestPointFinder& surface_finder, std::span<const Vec3> t_points,
+                 std::vector<match::ClosestPointFinder::Hit>& t_hits,
+                 std::span<const Vec3> a_points,
+                 std::vector<match::ClosestPointFinder::Hit>& a_hits,
+                 const match::ClosestPointFinder& t_finder, int threads) {
+  const size_t n = surface.vertex_count();
+  Surface moved_part;  // the triangles with a moved corner
+  moved_part.positions = surface.positions;
+  std::vector<uint32_t> moved_index;  // moved_part's triangle -> surface's
+  std::vector<uint8_t> triangle_moved(surface.triangle_count(), 0);
+  for (uint32_t f = 0; f < surface.triangle_count(); ++f) {
+    const match::Tri& t = surface.triangles[f];
+    if (!stepped[t[0]] && !stepped[t[1]] && !stepped[t[2]]) continue;
+    triangle_moved[f] = 1;
+    moved_part.triangles.push_back(t);
+    moved_index.push_back(f);
+  }
+  if (moved_index.empty()) return;
+  auto moved_finder = match::ClosestPointFinder::build(moved_part);  // fails: all zero area
+  parallel_ranges(t_points.size(), threads, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      match::ClosestPointFinder::Hit& hit = t_hits[k];
+      if (triangle_moved[hit.triangle]) {
+        hit = surface_finder.closest(t_points[k]);
+      } else if (moved_finder.ok()) {
+        if (auto nearer = moved_finder->closest_within(t_points[k], hit.distance)) {
+          hit = *nearer;
+          hit.triangle = moved_index[nearer->triangle];
+        }
+      }
+    }
+  });
+  parallel_ranges(a_points.size(), threads, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k)
+      if (k < n ? stepped[k] : triangle_moved[k - n]) a_hits[k] = t_finder.closest(a_points[k]);
+  });
+}
+
 // In parallel over the triangles; a maximum, so the same on any number of threads. A triangle
 // whose grid comes within `refine_above` of the bound is measured on the fine grid and climbed
 // to its peak (measure_triangle()): the largest distance lies between the grid points of the
@@ -490,7 +535,21 @@ class Planner {
   // peaks (kRefineFraction of the bound).
   double refine_above() const;
   match::MatchResult match_;
-  std::vector<PatchInfo> patches_;
+  std::vector<PatchInfo> patches_;  // set by use_patches()
+  void use_patches(std::vector<PatchInfo> patches);
+  // A reference vertex placed by one patch: its image, its rigid motion, the two quantized
+  // placements and which of the three leave the new frame's surface. A function of the vertex
+  // and the patch alone, so place_vertices() computes it once for each pair while patches_
+  // stays the same (it places the reuse again after every change of it, ~20 times a frame).
+  struct Placement {
+    uint32_t patch = kNone;
+    std::optional<Vec3> image;
+    Vec3d moved{}, pos_n{}, pos_v{};
+    int32_t qn = 0;
+    std::array<int32_t, 3> qv{};
+    uint8_t fail_0 = 1, fail_n = 1, fail_v = 1;
+  };
+  std::vector<Placement> placements_;  // per reference vertex
   std::vector<uint8_t> needs_fit_;  // per reused vertex: beyond the tolerance without residual
   std::vector<uint8_t> tight_;      // per reference vertex: residuals rounded, not slack, and
                                     // its rows fitted with the tight dead zone
@@ -771,53 +830,51 @@ Status Planner::place_vertices(bool* changed) {
   const size_t n = layout_.vertices.size();
   std::vector<RigidMotion> motions;
   for (const PatchMotion& p : plan_.patches) motions.push_back(dequantize_motion(p, step_));
-  std::vector<std::optional<Vec3>> image(n);
-  std::vector<int32_t> qn(n);
-  std::vector<std::array<int32_t, 3>> qv(n);
-  std::vector<uint8_t> fail_0(n), fail_n(n), fail_v(n);
-  std::vector<Vec3d> moved_at(n), pos_n(n), pos_v(n);
+  // The pairs not placed yet: images in order (a patch map's locator keeps per-query state),
+  // then in parallel which placements leave the new frame's surface.
+  std::vector<uint32_t> fresh;
   for (size_t i = 0; i < n; ++i) {
     const uint32_t v = layout_.vertices[i];
     const uint32_t k = layout_.owner[i];
-    image[i] = patches_[k].image(v);
-    if (!image[i]) {
-      fail_0[i] = fail_n[i] = fail_v[i] = 1;
-      continue;
-    }
+    Placement& p = placements_[v];
+    if (p.patch == k) continue;
+    p = Placement();
+    p.patch = k;
+    p.image = patches_[k].image(v);
+    if (!p.image) continue;
+    fresh.push_back(v);
     const RigidMotion& m = motions[k];
-    const Vec3d moved =
-        m.apply({double(ref_.mesh.positions[v][0]), double(ref_.mesh.positions[v][1]),
-                 double(ref_.mesh.positions[v][2])});
-    moved_at[i] = moved;
-    const Vec3 d = *image[i] - to_eigen(moved);
+    p.moved = m.apply({double(ref_.mesh.positions[v][0]), double(ref_.mesh.positions[v][1]),
+                       double(ref_.mesh.positions[v][2])});
+    const Vec3 d = *p.image - to_eigen(p.moved);
     const Vec3d nr = m.rotate(normals_[v]);
     const double s = d.dot(to_eigen(nr));
-    qn[i] = int32_t(std::clamp(std::lround(s / step_), -(1l << 30), 1l << 30));
+    p.qn = int32_t(std::clamp(std::lround(s / step_), -(1l << 30), 1l << 30));
     for (int a = 0; a < 3; ++a) {
-      pos_n[i][size_t(a)] = moved[size_t(a)] + double(qn[i]) * step_ * nr[size_t(a)];
-      qv[i][size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
-      pos_v[i][size_t(a)] = moved[size_t(a)] + double(qv[i][size_t(a)]) * step_;
+      p.pos_n[size_t(a)] = p.moved[size_t(a)] + double(p.qn) * step_ * nr[size_t(a)];
+      p.qv[size_t(a)] = int32_t(std::clamp(std::lround(d[a] / step_), -(1l << 30), 1l << 30));
+      p.pos_v[size_t(a)] = p.moved[size_t(a)] + double(p.qv[size_t(a)]) * step_;
     }
   }
-  // Which placements leave the new frame's surface: in parallel (the images above are not, a
-  // patch map's locator keeps per-query state).
-  parallel_ranges(n, thread_count(options_.match.threads), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      if (!image[i]) continue;
-      fail_0[i] = t_finder_->closest(as_float(moved_at[i])).distance > tol_;
-      fail_n[i] = t_finder_->closest(as_float(pos_n[i])).distance > tol_;
-      fail_v[i] = t_finder_->closest(as_float(pos_v[i])).distance > tol_;
-    }
-  });
+  parallel_ranges(fresh.size(), thread_count(options_.match.threads),
+                  [&](size_t begin, size_t end) {
+                    for (size_t j = begin; j < end; ++j) {
+                      Placement& p = placements_[fresh[j]];
+                      p.fail_0 = t_finder_->closest(as_float(p.moved)).distance > tol_;
+                      p.fail_n = t_finder_->closest(as_float(p.pos_n)).distance > tol_;
+                      p.fail_v = t_finder_->closest(as_float(p.pos_v)).distance > tol_;
+                    }
+                  });
+  auto placed = [&](size_t i) -> const Placement& { return placements_[layout_.vertices[i]]; };
   // Per patch mode.
   const size_t np = plan_.patches.size();
   std::vector<uint64_t> count(np), failing_0(np), failing_n(np), nonzero(np);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t k = layout_.owner[i];
     ++count[k];
-    failing_0[k] += fail_0[i];
-    failing_n[k] += fail_n[i];
-    nonzero[k] += qn[i] != 0;
+    failing_0[k] += placed(i).fail_0;
+    failing_n[k] += placed(i).fail_n;
+    nonzero[k] += placed(i).qn != 0;
   }
   // No residuals to start with (the "skippable per patch"): the vertices beyond the
   // tolerance are marked for the fit, which switches the patch to normal residuals only if one
@@ -838,12 +895,13 @@ Status Planner::place_vertices(bool* changed) {
     const ResidualMode mode = plan_.patches[layout_.owner[i]].mode;
     // A vertex of a patch without residuals that the rigid motion leaves beyond the
     // tolerance is fitted (it gets one if it can be brought within it along its normal).
-    const bool fails = mode == ResidualMode::kVector ? fail_v[i] : fail_n[i];
-    needs_fit_[i] = mode == ResidualMode::kNone && fail_0[i];
+    const Placement& p = placed(i);
+    const bool fails = mode == ResidualMode::kVector ? p.fail_v : p.fail_n;
+    needs_fit_[i] = mode == ResidualMode::kNone && p.fail_0;
     if (fails) bad.push_back(layout_.vertices[i]);
     if (mode == ResidualMode::kVector)
-      for (int a = 0; a < 3; ++a) plan_.residuals.push_back(qv[i][size_t(a)]);
-    decoded[i] = mode == ResidualMode::kVector ? pos_v[i] : moved_at[i];
+      for (int a = 0; a < 3; ++a) plan_.residuals.push_back(p.qv[size_t(a)]);
+    decoded[i] = mode == ResidualMode::kVector ? p.pos_v : p.moved;
   }
   // Folds: a reused triangle whose decoded normal turns away from its moved reference normal.
   std::vector<uint32_t> folded;
@@ -955,32 +1013,42 @@ Status Planner::fit_offsets(int iterations) {
   for (size_t i = 0; i < n; ++i) free[i] = needs_fit_[i];
   // The last iteration's rows, updated by its step (linearly): the deviation the fit leaves.
   std::vector<Row> rows;
+  // The new frame's points, fixed; the reused surface's move with the offsets.
+  std::vector<Vec3> t_points;
+  for (uint32_t t = 0; t < T_.vertex_count(); ++t)
+    if (!t_irregular_[t]) t_points.push_back(T_.positions[t]);
+  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+    const match::Tri& t = T_.triangles[f];
+    if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
+    t_points.push_back((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+  }
+  const int threads = thread_count(options_.match.threads);
+  std::vector<match::ClosestPointFinder::Hit> t_hits, a_hits;
+  std::vector<Vec3> a_points;
+  std::vector<uint8_t> stepped(n, 0);  // the vertices the last step moved
+  std::optional<match::ClosestPointFinder> finder;
   for (int it = 0; it < iterations; ++it) {
     for (size_t i = 0; i < n; ++i) A.positions[i] = moved[i] + offset[i] * dir[i];
-    auto finder = match::ClosestPointFinder::build(A);
-    if (!finder.ok()) return Status();  // nothing of positive area to fit
+    if (!finder || !finder->refit(A)) {
+      auto built = match::ClosestPointFinder::build(A);
+      if (!built.ok()) return Status();  // nothing of positive area to fit
+      finder = std::move(*built);
+    }
     rows.clear();
     std::vector<uint32_t> hot;  // reused vertices where the surfaces are too far apart
     // The closest points first, in parallel; the rows are then made in a fixed order.
-    std::vector<Vec3> t_points;
-    for (uint32_t t = 0; t < T_.vertex_count(); ++t)
-      if (!t_irregular_[t]) t_points.push_back(T_.positions[t]);
-    for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
-      const match::Tri& t = T_.triangles[f];
-      if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
-      t_points.push_back((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
-    }
-    std::vector<Vec3> a_points;
+    a_points.clear();
     for (uint32_t i = 0; i < n; ++i) a_points.push_back(A.positions[i]);
     for (uint32_t f = 0; f < A.triangle_count(); ++f) {
       const match::Tri& t = A.triangles[f];
       a_points.push_back((A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0);
     }
-    const int threads = thread_count(options_.match.threads);
-    const std::vector<match::ClosestPointFinder::Hit> t_hits =
-        closest_points(*finder, t_points, threads);
-    const std::vector<match::ClosestPointFinder::Hit> a_hits =
-        closest_points(*t_finder_, a_points, threads);
+    if (it == 0) {
+      t_hits = closest_points(*finder, t_points, threads);
+      a_hits = closest_points(*t_finder_, a_points, threads);
+    } else {
+      update_hits(A, stepped, *finder, t_points, t_hits, a_points, a_hits, *t_finder_, threads);
+    }
     auto against_reused = [&](const Vec3& p, const match::ClosestPointFinder::Hit& hit) {
       if (hit.distance > 3.0 * kCoverFactor * tol_) return;  // not over the reused region
       const match::Tri& tri = A.triangles[hit.triangle];
@@ -1065,8 +1133,10 @@ Status Planner::fit_offsets(int iterations) {
     if (solver.info() != Eigen::Success) break;
     const Eigen::VectorXd ds = solver.solve(rhs);
     if (solver.info() != Eigen::Success || !ds.allFinite()) break;
-    for (size_t i = 0; i < n; ++i)
-      if (unknown[i] != kNone) offset[i] += ds[unknown[i]];
+    for (size_t i = 0; i < n; ++i) {
+      stepped[i] = unknown[i] != kNone && ds[unknown[i]] != 0.0;
+      if (stepped[i]) offset[i] += ds[unknown[i]];
+    }
     for (Row& row : rows)
       for (int a = 0; a < 3; ++a)
         if (const uint32_t u = unknown[row.v[size_t(a)]]; u != kNone)
@@ -2277,6 +2347,11 @@ std::vector<PatchInfo> Planner::component_patches(bool deformed, bool* deforming
   return out;
 }
 
+void Planner::use_patches(std::vector<PatchInfo> patches) {
+  patches_ = std::move(patches);
+  placements_.assign(R_.vertex_count(), Placement());
+}
+
 void Planner::reset_plan() {
   plan_ = PredictedFrame();
   layout_ = ReuseLayout();
@@ -2323,7 +2398,7 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
       stats_ = fresh;
       reset_plan();
       const auto start = std::chrono::steady_clock::now();
-      patches_ = component_patches(deformed, deformed ? nullptr : &deforming);
+      use_patches(component_patches(deformed, deformed ? nullptr : &deforming));
       stats_.match_seconds = seconds_since(start);
       stats_.matched_patches = uint32_t(patches_.size());
       MC_ASSIGN_OR_RETURN(auto candidate, plan());
@@ -2349,8 +2424,9 @@ StatusOr<std::optional<PredictedFrame>> Planner::run() {
   MC_ASSIGN_OR_RETURN(match_, match::match_meshes(R_, T_, options_.match));
   stats_.match_seconds = seconds_since(start);
   stats_.matched_patches = uint32_t(match_.patches.size());
-  patches_.clear();
-  for (const match::MatchedPatch& p : match_.patches) patches_.push_back(make_patch_info(p));
+  std::vector<PatchInfo> matched;
+  for (const match::MatchedPatch& p : match_.patches) matched.push_back(make_patch_info(p));
+  use_patches(std::move(matched));
   MC_ASSIGN_OR_RETURN(auto candidate, plan());
   MC_RETURN_IF_ERROR(consider(std::move(candidate), "matcher"));
   if (!best) {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "base/status.h"
 #include "matcher/surface.h"
@@ -17,6 +18,12 @@ class ClosestPointFinder {
   // Fails on a surface without a triangle of positive area or with out-of-range indices.
   // Zero-area triangles are left out. `surface` need not outlive the finder.
   static StatusOr<ClosestPointFinder> build(const Surface& surface);
+  // The same finder for `surface` moved: the triangles given to build() with their vertices
+  // elsewhere. The tree keeps its shape and its boxes are fitted again (linear time, a build is
+  // n log n); it stays exact however far the vertices moved, only slower to search the farther
+  // they did. False, and the finder unchanged, where the triangles differ or a triangle's area
+  // became or stopped being zero (build() again).
+  bool refit(const Surface& surface);
   ClosestPointFinder(ClosestPointFinder&&) noexcept;
   ClosestPointFinder& operator=(ClosestPointFinder&&) noexcept;
   ~ClosestPointFinder();
@@ -31,6 +38,9 @@ class ClosestPointFinder {
   // The same point, found faster when `hint` (a hit of this finder) is near it: the search
   // starts from the hint's distance instead of the nearest triangle centre's.
   Hit closest(const Vec3& p, const Hit& hint) const;
+  // The closest point when it is nearer than `distance`, otherwise none: a search that leaves
+  // every subtree no nearer than that, so a point far from the surface costs a few box tests.
+  std::optional<Hit> closest_within(const Vec3& p, double distance) const;
   // For a largest distance, where most points need not be measured exactly: a short walk from
   // the hint's triangle (to the triangles around the corner or edge where p projects, at most
   // 3 steps) and, when the nearest point found there is within `below`, that point (a point of
