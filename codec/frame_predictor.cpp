@@ -207,61 +207,117 @@ TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
   return fine.distance > coarse.distance ? fine : coarse;
 }
 
-// The closest point to each of `points`, found in parallel (each into its own slot).
-std::vector<match::ClosestPointFinder::Hit> closest_points(const match::ClosestPointFinder& finder,
-                                                           std::span<const Vec3> points,
-                                                           int threads) {
-  std::vector<match::ClosestPointFinder::Hit> hits(points.size());
-  parallel_ranges(points.size(), threads, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) hits[i] = finder.closest(points[i]);
-  });
-  return hits;
-}
+// The closest points fit_offsets() makes its rows from: of the new frame's points on the reused
+// surface as the fit moves it, and of the reused surface's vertices and centroids on the new
+// frame. Kept from one search to the next (the fit's steps and the planner's rounds, which
+// change the reused surface a little each time), with each vertex's position and which
+// reference triangles were reused: a vertex or centroid that did not move keeps its hit; a
+// new-frame point whose closest triangle did not change can only come nearer to a changed one
+// (moved or newly reused), so it is searched among those within its old distance, which a point
+// away from them leaves after a few box tests; only the others are searched again. The same
+// hits as searching all (but where two triangles are equally near).
+class FitHits {
+ public:
+  FitHits(size_t reference_vertices, size_t reference_triangles, std::vector<Vec3> t_points)
+      : t_points_(std::move(t_points)),
+        vertex_at_(reference_vertices, Vec3::Constant(std::numeric_limits<double>::quiet_NaN())),
+        vertex_hit_(reference_vertices),
+        centroid_hit_(reference_triangles),
+        reused_(reference_triangles, 0),
+        a_triangle_(reference_triangles, kNone) {}
 
-// The closest points of fit_offsets() after a step that moved the vertices of `surface`
-// marked in `stepped`, from the hits before it (the same as closest_points() gives but where
-// two triangles are equally near). A point of the surface that did not move keeps its hit on
-// the new frame. A point of the new frame whose closest triangle did not move can only come
-// nearer to a moved one: those are searched within the old distance, which a point away from
-// them leaves after a few box tests; the others are searched again.
-void update_hits(const Surface& surface, std::span<const uint8_t> stepped,
-                 const match::ClosestPointFinder& surface_finder, std::span<const Vec3> t_points,
-                 std::vector<match::ClosestPointFinder::Hit>& t_hits,
-                 std::span<const Vec3> a_points,
-                 std::vector<match::ClosestPointFinder::Hit>& a_hits,
-                 const match::ClosestPointFinder& t_finder, int threads) {
-  const size_t n = surface.vertex_count();
-  Surface moved_part;  // the triangles with a moved corner
-  moved_part.positions = surface.positions;
-  std::vector<uint32_t> moved_index;  // moved_part's triangle -> surface's
-  std::vector<uint8_t> triangle_moved(surface.triangle_count(), 0);
-  for (uint32_t f = 0; f < surface.triangle_count(); ++f) {
-    const match::Tri& t = surface.triangles[f];
-    if (!stepped[t[0]] && !stepped[t[1]] && !stepped[t[2]]) continue;
-    triangle_moved[f] = 1;
-    moved_part.triangles.push_back(t);
-    moved_index.push_back(f);
-  }
-  if (moved_index.empty()) return;
-  auto moved_finder = match::ClosestPointFinder::build(moved_part);  // fails: all zero area
-  parallel_ranges(t_points.size(), threads, [&](size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k) {
-      match::ClosestPointFinder::Hit& hit = t_hits[k];
-      if (triangle_moved[hit.triangle]) {
-        hit = surface_finder.closest(t_points[k]);
-      } else if (moved_finder.ok()) {
-        if (auto nearer = moved_finder->closest_within(t_points[k], hit.distance)) {
-          hit = *nearer;
-          hit.triangle = moved_index[nearer->triangle];
+  std::span<const Vec3> t_points() const { return t_points_; }
+  // After update(): per new-frame point its hit on the reused surface (a triangle of `a`),
+  // then per vertex and per triangle of `a` its hit on the new frame.
+  std::span<const match::ClosestPointFinder::Hit> t_hits() const { return t_hits_a_; }
+  std::span<const match::ClosestPointFinder::Hit> a_hits() const { return a_hits_; }
+
+  // The reused surface `a` now: its vertex i is reference vertex vertex_ref[i], its triangle j
+  // reference triangle triangle_ref[j]. False where it has no triangle of positive area.
+  bool update(const Surface& a, std::span<const uint32_t> vertex_ref,
+              std::span<const uint32_t> triangle_ref, const match::ClosestPointFinder& t_finder,
+              int threads) {
+    const size_t n = a.vertex_count(), nt = a.triangle_count();
+    std::vector<uint8_t> vertex_moved(n), triangle_changed(nt);
+    for (size_t i = 0; i < n; ++i) vertex_moved[i] = !(vertex_at_[vertex_ref[i]] == a.positions[i]);
+    Surface changed;  // the triangles moved or newly reused
+    changed.positions = a.positions;
+    std::vector<uint32_t> changed_index;  // changed's triangle -> a's
+    for (uint32_t j = 0; j < nt; ++j) {
+      const match::Tri& t = a.triangles[j];
+      triangle_changed[j] = !reused_[triangle_ref[j]] || vertex_moved[t[0]] || vertex_moved[t[1]] ||
+                            vertex_moved[t[2]];
+      if (!triangle_changed[j]) continue;
+      changed.triangles.push_back(t);
+      changed_index.push_back(j);
+    }
+    for (uint32_t f : reused_list_) a_triangle_[f] = kNone;
+    reused_list_.assign(triangle_ref.begin(), triangle_ref.end());
+    for (uint32_t j = 0; j < nt; ++j) a_triangle_[triangle_ref[j]] = j;
+    auto changed_finder = match::ClosestPointFinder::build(changed);  // fails: no area changed
+    // Built anew: refitting the last one's boxes is faster but searches the triangles in
+    // another order, which picks another of two equally near triangles and so another plan
+    // (tvmc-collision frame 26, 1,762 -> 1,755 bytes).
+    const auto a_finder = match::ClosestPointFinder::build(a);
+    if (!a_finder.ok()) return false;
+    t_hits_a_.resize(t_points_.size());
+    if (t_hit_.empty()) t_hit_.assign(t_points_.size(), match::ClosestPointFinder::Hit{kNone});
+    parallel_ranges(t_points_.size(), threads, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) {
+        match::ClosestPointFinder::Hit& hit = t_hits_a_[k];
+        const uint32_t was = t_hit_[k].triangle;
+        const uint32_t j = was == kNone ? kNone : a_triangle_[was];
+        if (j == kNone || triangle_changed[j]) {
+          hit = a_finder->closest(t_points_[k]);
+        } else {
+          hit = t_hit_[k];
+          hit.triangle = j;
+          if (!changed_finder.ok()) continue;
+          if (auto nearer = changed_finder->closest_within(t_points_[k], hit.distance)) {
+            hit = *nearer;
+            hit.triangle = changed_index[nearer->triangle];
+          }
         }
       }
+    });
+    for (size_t k = 0; k < t_points_.size(); ++k) {
+      t_hit_[k] = t_hits_a_[k];
+      t_hit_[k].triangle = triangle_ref[t_hits_a_[k].triangle];
     }
-  });
-  parallel_ranges(a_points.size(), threads, [&](size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k)
-      if (k < n ? stepped[k] : triangle_moved[k - n]) a_hits[k] = t_finder.closest(a_points[k]);
-  });
-}
+    parallel_ranges(n + nt, threads, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) {
+        if (k < n && vertex_moved[k]) {
+          vertex_hit_[vertex_ref[k]] = t_finder.closest(a.positions[k]);
+        } else if (k >= n && triangle_changed[k - n]) {
+          const match::Tri& t = a.triangles[k - n];
+          const Vec3 c = (a.positions[t[0]] + a.positions[t[1]] + a.positions[t[2]]) / 3.0;
+          centroid_hit_[triangle_ref[k - n]] = t_finder.closest(c);
+        }
+      }
+    });
+    a_hits_.resize(n + nt);
+    for (size_t i = 0; i < n; ++i) {
+      a_hits_[i] = vertex_hit_[vertex_ref[i]];
+      vertex_at_[vertex_ref[i]] = a.positions[i];
+    }
+    std::fill(reused_.begin(), reused_.end(), 0);
+    for (uint32_t j = 0; j < nt; ++j) {
+      a_hits_[n + j] = centroid_hit_[triangle_ref[j]];
+      reused_[triangle_ref[j]] = 1;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<Vec3> t_points_;
+  std::vector<match::ClosestPointFinder::Hit> t_hit_;  // triangle: reference (kNone: none yet)
+  std::vector<Vec3> vertex_at_;  // per reference vertex: where its hit was searched from
+  std::vector<match::ClosestPointFinder::Hit> vertex_hit_;
+  std::vector<match::ClosestPointFinder::Hit> centroid_hit_;  // per reference triangle
+  std::vector<uint8_t> reused_;  // per reference triangle: in the last update's surface
+  std::vector<uint32_t> a_triangle_, reused_list_;  // reference triangle -> index in a
+  std::vector<match::ClosestPointFinder::Hit> t_hits_a_, a_hits_;
+};
 
 // In parallel over the triangles; a maximum, so the same on any number of threads. A triangle
 // whose grid comes within `refine_above` of the bound is measured on the fine grid and climbed
@@ -550,6 +606,7 @@ class Planner {
     uint8_t fail_0 = 1, fail_n = 1, fail_v = 1;
   };
   std::vector<Placement> placements_;  // per reference vertex
+  std::optional<FitHits> fit_hits_;    // fit_offsets()'s, from one call to the next
   std::vector<uint8_t> needs_fit_;  // per reused vertex: beyond the tolerance without residual
   std::vector<uint8_t> tight_;      // per reference vertex: residuals rounded, not slack, and
                                     // its rows fitted with the tight dead zone
@@ -752,12 +809,14 @@ bool Planner::clean_reuse_once() {
       if (labels[t]) tris.push_back(t);
     if (tris.size() < 2) continue;
     const std::vector<uint32_t> fan = fans_at(v, tris, R_.triangles);
-    std::map<uint32_t, uint32_t> size;
+    if (std::all_of(fan.begin(), fan.end(), [&](uint32_t f) { return f == fan[0]; })) continue;
+    // The largest fan stays (the first triangle's where it is one of the largest, else the
+    // one of least id).
+    std::vector<uint32_t> size(fan.size(), 0);  // per fan id
     for (uint32_t f : fan) ++size[f];
-    if (size.size() < 2) continue;
     uint32_t best = fan[0];
-    for (const auto& [f, n] : size)
-      if (n > size[best]) best = f;
+    for (uint32_t f = 0; f < size.size(); ++f)
+      if (size[f] > size[best]) best = f;
     for (size_t i = 0; i < tris.size(); ++i)
       if (fan[i] != best) labels[tris[i]] = 0;
     changed = true;
@@ -765,7 +824,7 @@ bool Planner::clean_reuse_once() {
   changed |= drop_chords();
   // Components of at least min_component_triangles.
   match::UnionFind uf = vertex_connected(labels);
-  std::unordered_map<uint32_t, uint32_t> comp_size;
+  std::vector<uint32_t> comp_size(labels.size(), 0);  // per root
   for (uint32_t f = 0; f < labels.size(); ++f)
     if (labels[f]) ++comp_size[uf.find(f)];
   for (uint32_t f = 0; f < labels.size(); ++f)
@@ -783,15 +842,25 @@ bool Planner::clean_reuse_once() {
 // corners on the boundary leaves the reuse (the lower index on a tie). True if one did.
 bool Planner::drop_chords() {
   auto& labels = plan_.labels;
-  std::unordered_set<uint64_t> directed;
-  for (uint32_t f = 0; f < labels.size(); ++f)
-    if (labels[f])
+  // Whether a reused triangle has the directed edge a -> b (one around a has).
+  auto reused_edge = [&](uint32_t a, uint32_t b) {
+    for (uint32_t g : r_vt_.of(a)) {
+      if (!labels[g]) continue;
+      const match::Tri& t = R_.triangles[g];
       for (int k = 0; k < 3; ++k)
-        directed.insert(edge_key(R_.triangles[f][size_t(k)], R_.triangles[f][size_t((k + 1) % 3)]));
+        if (t[size_t(k)] == a && t[size_t((k + 1) % 3)] == b) return true;
+    }
+    return false;
+  };
   std::vector<uint8_t> on_boundary(R_.vertex_count(), 0);
-  for (uint64_t e : directed)
-    if (!directed.count(edge_key(uint32_t(e & 0xffffffffu), uint32_t(e >> 32))))
-      on_boundary[size_t(e >> 32)] = on_boundary[size_t(e & 0xffffffffu)] = 1;
+  for (uint32_t f = 0; f < labels.size(); ++f) {
+    if (!labels[f]) continue;
+    const match::Tri& t = R_.triangles[f];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+      if (!reused_edge(b, a)) on_boundary[a] = on_boundary[b] = 1;
+    }
+  }
   auto corners_on_boundary = [&](uint32_t f) {
     int n = 0;
     for (uint32_t v : R_.triangles[f]) n += on_boundary[v];
@@ -803,7 +872,7 @@ bool Planner::drop_chords() {
     const match::Tri& t = R_.triangles[f];
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-      if (!on_boundary[a] || !on_boundary[b] || !directed.count(edge_key(b, a))) continue;
+      if (!on_boundary[a] || !on_boundary[b] || !reused_edge(b, a)) continue;
       uint32_t other = kNone;  // the reused triangle across the chord
       for (uint32_t g : r_vt_.of(a))
         if (g != f && labels[g] && std::count(R_.triangles[g].begin(), R_.triangles[g].end(), b))
@@ -958,7 +1027,9 @@ Status Planner::place_vertices(bool* changed) {
 // are fitted alike, each from its image along the new frame's normal there, and a fitted one's
 // vector is quantized again (rounded) with its offset added; until session 20 they stayed at
 // their images, and the other tessellation's vertices between them were left to the remainder
-// (spec/MATCHING.md "Non-rigid images": tvmc-collision 118,454 -> 114,010 bytes).
+// (spec/MATCHING.md "Non-rigid images": tvmc-collision 118,454 -> 114,010 bytes). The closest
+// points are FitHits', which searches again only what the surface's changes can have changed
+// (session 24: the same plans, the fit ~3x faster on 30k-vertex frames).
 Status Planner::fit_offsets(int iterations) {
   const size_t n = layout_.vertices.size();
   if (n == 0 || iterations <= 0) return Status();
@@ -991,10 +1062,12 @@ Status Planner::fit_offsets(int iterations) {
     }
   }
   std::vector<match::Tri> tris;
+  std::vector<uint32_t> tri_ref;  // A's triangle -> reference triangle
   for (uint32_t f = 0; f < plan_.labels.size(); ++f)
     if (plan_.labels[f]) {
       const match::Tri& t = R_.triangles[f];
       tris.push_back({layout_.slot[t[0]], layout_.slot[t[1]], layout_.slot[t[2]]});
+      tri_ref.push_back(f);
     }
   Surface A;
   A.positions.resize(n);
@@ -1013,42 +1086,28 @@ Status Planner::fit_offsets(int iterations) {
   for (size_t i = 0; i < n; ++i) free[i] = needs_fit_[i];
   // The last iteration's rows, updated by its step (linearly): the deviation the fit leaves.
   std::vector<Row> rows;
-  // The new frame's points, fixed; the reused surface's move with the offsets.
-  std::vector<Vec3> t_points;
-  for (uint32_t t = 0; t < T_.vertex_count(); ++t)
-    if (!t_irregular_[t]) t_points.push_back(T_.positions[t]);
-  for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
-    const match::Tri& t = T_.triangles[f];
-    if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
-    t_points.push_back((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+  if (!fit_hits_) {
+    // The new frame's points: its regular vertices and the centroids of its regular triangles.
+    std::vector<Vec3> t_points;
+    for (uint32_t t = 0; t < T_.vertex_count(); ++t)
+      if (!t_irregular_[t]) t_points.push_back(T_.positions[t]);
+    for (uint32_t f = 0; f < T_.triangle_count(); ++f) {
+      const match::Tri& t = T_.triangles[f];
+      if (t_irregular_[t[0]] || t_irregular_[t[1]] || t_irregular_[t[2]]) continue;
+      t_points.push_back((T_.positions[t[0]] + T_.positions[t[1]] + T_.positions[t[2]]) / 3.0);
+    }
+    fit_hits_.emplace(R_.vertex_count(), R_.triangle_count(), std::move(t_points));
   }
+  const std::span<const Vec3> t_points = fit_hits_->t_points();
   const int threads = thread_count(options_.match.threads);
-  std::vector<match::ClosestPointFinder::Hit> t_hits, a_hits;
-  std::vector<Vec3> a_points;
-  std::vector<uint8_t> stepped(n, 0);  // the vertices the last step moved
-  std::optional<match::ClosestPointFinder> finder;
   for (int it = 0; it < iterations; ++it) {
     for (size_t i = 0; i < n; ++i) A.positions[i] = moved[i] + offset[i] * dir[i];
-    if (!finder || !finder->refit(A)) {
-      auto built = match::ClosestPointFinder::build(A);
-      if (!built.ok()) return Status();  // nothing of positive area to fit
-      finder = std::move(*built);
-    }
+    if (!fit_hits_->update(A, layout_.vertices, tri_ref, *t_finder_, threads))
+      return Status();  // nothing of positive area to fit
     rows.clear();
     std::vector<uint32_t> hot;  // reused vertices where the surfaces are too far apart
-    // The closest points first, in parallel; the rows are then made in a fixed order.
-    a_points.clear();
-    for (uint32_t i = 0; i < n; ++i) a_points.push_back(A.positions[i]);
-    for (uint32_t f = 0; f < A.triangle_count(); ++f) {
-      const match::Tri& t = A.triangles[f];
-      a_points.push_back((A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0);
-    }
-    if (it == 0) {
-      t_hits = closest_points(*finder, t_points, threads);
-      a_hits = closest_points(*t_finder_, a_points, threads);
-    } else {
-      update_hits(A, stepped, *finder, t_points, t_hits, a_points, a_hits, *t_finder_, threads);
-    }
+    const std::span<const match::ClosestPointFinder::Hit> t_hits = fit_hits_->t_hits();
+    const std::span<const match::ClosestPointFinder::Hit> a_hits = fit_hits_->a_hits();
     auto against_reused = [&](const Vec3& p, const match::ClosestPointFinder::Hit& hit) {
       if (hit.distance > 3.0 * kCoverFactor * tol_) return;  // not over the reused region
       const match::Tri& tri = A.triangles[hit.triangle];
@@ -1072,7 +1131,7 @@ Status Planner::fit_offsets(int iterations) {
     }
     for (uint32_t f = 0; f < A.triangle_count(); ++f) {
       const match::Tri& t = A.triangles[f];
-      const Vec3& c = a_points[next_hit];
+      const Vec3 c = (A.positions[t[0]] + A.positions[t[1]] + A.positions[t[2]]) / 3.0;
       const auto& hit = a_hits[next_hit++];
       const Vec3 nt = T_.triangle_cross(hit.triangle).normalized();
       Row row{t, {}, (hit.point - c).dot(nt)};
@@ -1133,10 +1192,8 @@ Status Planner::fit_offsets(int iterations) {
     if (solver.info() != Eigen::Success) break;
     const Eigen::VectorXd ds = solver.solve(rhs);
     if (solver.info() != Eigen::Success || !ds.allFinite()) break;
-    for (size_t i = 0; i < n; ++i) {
-      stepped[i] = unknown[i] != kNone && ds[unknown[i]] != 0.0;
-      if (stepped[i]) offset[i] += ds[unknown[i]];
-    }
+    for (size_t i = 0; i < n; ++i)
+      if (unknown[i] != kNone) offset[i] += ds[unknown[i]];
     for (Row& row : rows)
       for (int a = 0; a < 3; ++a)
         if (const uint32_t u = unknown[row.v[size_t(a)]]; u != kNone)

@@ -162,41 +162,6 @@ StatusOr<ClosestPointFinder> ClosestPointFinder::build(const Surface& surface) {
   return ClosestPointFinder(std::move(impl));
 }
 
-bool ClosestPointFinder::refit(const Surface& surface) {
-  Impl& impl = *impl_;
-  if (surface.triangles != impl.corners) return false;
-  const size_t nv = surface.vertex_count();
-  for (uint32_t t = 0; t < surface.triangle_count(); ++t) {
-    const Tri& tri = surface.triangles[t];
-    if (tri[0] >= nv || tri[1] >= nv || tri[2] >= nv) return false;
-    const Vec3 cross = surface.triangle_cross(t);
-    const bool kept = cross.squaredNorm() > 0.0 && cross.allFinite();
-    if (kept != (impl.tree_of[t] != UINT32_MAX)) return false;
-  }
-  for (uint32_t k = 0; k < impl.ids.size(); ++k) {
-    const uint32_t t = impl.ids[k];
-    const Vec3 a = surface.corner(t, 0), b = surface.corner(t, 1), c = surface.corner(t, 2);
-    impl.corners_of[k] = {a, b, c, trusted_normal(a, b, c)};
-  }
-  // Children follow their parent, so the boxes are fitted from the last node back.
-  for (uint32_t i = uint32_t(impl.nodes.size()); i-- > 0;) {
-    Node& node = impl.nodes[i];
-    node.box = Box();
-    if (node.count > 0) {
-      for (uint32_t k = node.first; k < node.first + node.count; ++k) {
-        node.box.add(impl.corners_of[k].a);
-        node.box.add(impl.corners_of[k].b);
-        node.box.add(impl.corners_of[k].c);
-      }
-    } else {
-      node.box.add(impl.nodes[i + 1].box);
-      node.box.add(impl.nodes[node.first].box);
-    }
-  }
-  impl.positions = surface.positions;
-  return true;
-}
-
 // The one long loop of the finder: a depth-first walk that visits the nearer child first and
 // leaves a subtree as soon as its box is no nearer than the best point so far. Strict
 // comparisons: of two triangles at one distance the first one met stays.

@@ -18,12 +18,6 @@ class ClosestPointFinder {
   // Fails on a surface without a triangle of positive area or with out-of-range indices.
   // Zero-area triangles are left out. `surface` need not outlive the finder.
   static StatusOr<ClosestPointFinder> build(const Surface& surface);
-  // The same finder for `surface` moved: the triangles given to build() with their vertices
-  // elsewhere. The tree keeps its shape and its boxes are fitted again (linear time, a build is
-  // n log n); it stays exact however far the vertices moved, only slower to search the farther
-  // they did. False, and the finder unchanged, where the triangles differ or a triangle's area
-  // became or stopped being zero (build() again).
-  bool refit(const Surface& surface);
   ClosestPointFinder(ClosestPointFinder&&) noexcept;
   ClosestPointFinder& operator=(ClosestPointFinder&&) noexcept;
   ~ClosestPointFinder();

@@ -1,8 +1,7 @@
 // Tests of matcher/closest_point: the hierarchy finds what a search of every triangle finds
 // (also on stacked copies of one square and far from the surface) and refuses a surface
 // without area; the hinted search finds the same distance as the plain one from any hint;
-// a refitted finder finds what a new one finds and refuses other triangles or a change of
-// which triangles have area; closest_within() finds the closest point exactly when it is nearer
+// closest_within() finds the closest point exactly when it is nearer
 // than its limit; closest_or_below() returns a point of the surface, so an upper bound of the
 // distance, and the exact distance wherever it is above `below`; the area samples the checks share
 // with surface_distance lie on their triangles, in proportion to area.
@@ -79,52 +78,6 @@ TEST(ClosestPoint, WithinFindsTheClosestPointOnlyWhenItIsNearer) {
   EXPECT_FALSE(finder->closest_within(Vec3(0, 0, 0), std::nan("")).has_value());
   EXPECT_TRUE(
       finder->closest_within(Vec3(0, 0, 0), std::numeric_limits<double>::infinity()).has_value());
-}
-
-TEST(ClosestPoint, RefittedFinderFindsWhatANewOneFinds) {
-  Surface s = test::lumpy_sphere(24, 48);
-  StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(s);
-  ASSERT_TRUE(finder.ok());
-  // Every vertex moved, some by far more than a triangle's size.
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (size_t v = 0; v < s.positions.size(); ++v) {
-    const double reach = v % 50 == 0 ? 0.5 : 0.02;
-    s.positions[v] += reach * Vec3(unit(rng), unit(rng), unit(rng));
-  }
-  ASSERT_TRUE(finder->refit(s));
-  StatusOr<ClosestPointFinder> fresh = ClosestPointFinder::build(s);
-  ASSERT_TRUE(fresh.ok());
-  ClosestPointFinder::Hit last = fresh->closest(Vec3(1, 0, 0));
-  for (const Vec3& p : query_points(1000, 0.4)) {
-    const ClosestPointFinder::Hit exact = fresh->closest(p);
-    EXPECT_NEAR(finder->closest(p).distance, exact.distance, 1e-12);
-    EXPECT_NEAR(finder->closest(p, last).distance, exact.distance, 1e-12);
-    EXPECT_NEAR(finder->closest_or_below(p, last, -1.0).distance, exact.distance, 1e-12);
-    last = exact;
-  }
-}
-
-TEST(ClosestPoint, RefitRefusesOtherTrianglesAndAreaThatCameOrWent) {
-  const Surface s = test::lumpy_sphere(12, 24);
-  StatusOr<ClosestPointFinder> finder = ClosestPointFinder::build(s);
-  ASSERT_TRUE(finder.ok());
-  const double before = finder->closest(Vec3(0, 0, 2)).distance;
-  Surface fewer = s;
-  fewer.triangles.pop_back();
-  EXPECT_FALSE(finder->refit(fewer));
-  Surface flat = s;  // one triangle's corners on one point: its area went
-  const Tri t = flat.triangles[5];
-  flat.positions[t[1]] = flat.positions[t[0]];
-  flat.positions[t[2]] = flat.positions[t[0]];
-  EXPECT_FALSE(finder->refit(flat));
-  Surface nan = s;
-  nan.positions[0] = Vec3(std::nan(""), 0, 0);
-  EXPECT_FALSE(finder->refit(nan));
-  // Refused, the finder is what it was.
-  EXPECT_EQ(finder->closest(Vec3(0, 0, 2)).distance, before);
-  EXPECT_TRUE(finder->refit(s));
-  EXPECT_EQ(finder->closest(Vec3(0, 0, 2)).distance, before);
 }
 
 TEST(ClosestPoint, BelowGivesABoundAndIsExactAboveIt) {
