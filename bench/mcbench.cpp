@@ -55,6 +55,8 @@ struct Options {
   double max_error = 1e-3;
   double residual_slack = mc::PredictorOptions().residual_slack;
   bool strip = true;  // the coded strip (format 1.5)
+  std::string patches = "auto";  // as mcenc's --patches
+  bool deformed = true;          // as mcenc's --deformed / --no-deformed
   std::string json_path;
   std::vector<std::string> sequences;
 };
@@ -191,6 +193,10 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   po.max_error = opt.max_error;
   po.residual_slack = opt.residual_slack;
   po.coded_strip = opt.strip;
+  po.component_reuse = opt.patches != "matcher";
+  po.matcher_reuse = opt.patches != "components";
+  po.same_connectivity = opt.patches == "auto";
+  po.deformed_reuse = opt.deformed;
   MatcherPredictor predictor(po);
   if (!opt.intra) eo.predictor = &predictor;
   fmt::MemorySink sink;
@@ -436,6 +442,8 @@ int run(const Options& opt) {
   all["cl"] = opt.cl;
   all["samples"] = opt.samples;
   all["timing_repeats"] = opt.timing_repeats;
+  all["patches"] = opt.patches;
+  all["deformed"] = opt.deformed;
   all["sequences"] = nlohmann::ordered_json::array();
   int exit_code = 0;
   std::vector<Result> results;
@@ -495,6 +503,13 @@ int main(int argc, char** argv) {
                  "largest Hausdorff distance of a predicted frame, relative to the diagonal");
   app.add_flag("!--no-strip", opt.strip,
                "keep the seam strip in the Draco remainder (no format 1.5 strip)");
+  app.add_option("--patches", opt.patches,
+                 "patch sources, as mcenc's: auto (the full pipeline), components (the "
+                 "small-motion fast path alone) or matcher")
+      ->check(CLI::IsMember({"auto", "components", "matcher"}))
+      ->capture_default_str();
+  app.add_flag("--deformed,!--no-deformed", opt.deformed,
+               "as mcenc's: also plan deforming components from their non-rigid fit (default)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
