@@ -35,7 +35,7 @@ target_compile_options(mc_codec PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-cont
 # predictor: begin (the encoder side of predicted frames; needs the matcher, so the decoder
 # library above does not link it)
 if(MC_BUILD_MATCHER)
-  add_library(mc_predict frame_predictor.cpp same_connectivity.cpp seam_zipper.cpp)
+  add_library(mc_predict frame_predictor.cpp fit_hits.cpp same_connectivity.cpp seam_zipper.cpp)
   target_link_libraries(mc_predict PUBLIC mc_codec mc_matcher PRIVATE mc_warnings
     nanoflann::nanoflann nlohmann_json::nlohmann_json)
   target_include_directories(mc_predict PUBLIC ${PROJECT_SOURCE_DIR})

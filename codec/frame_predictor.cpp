@@ -15,6 +15,7 @@
 #include <unordered_set>
 
 #include "base/parallel.h"
+#include "codec/fit_hits.h"
 #include "codec/keyframe_codec.h"
 #include "codec/region_flood.h"
 #include "codec/same_connectivity.h"
@@ -206,118 +207,6 @@ TrianglePeak measure_triangle(const Vec3& a, const Vec3& b, const Vec3& c,
   const TrianglePeak fine = climb_to_peaks(a, b, c, to, refine_above, below, last);
   return fine.distance > coarse.distance ? fine : coarse;
 }
-
-// The closest points fit_offsets() makes its rows from: of the new frame's points on the reused
-// surface as the fit moves it, and of the reused surface's vertices and centroids on the new
-// frame. Kept from one search to the next (the fit's steps and the planner's rounds, which
-// change the reused surface a little each time), with each vertex's position and which
-// reference triangles were reused: a vertex or centroid that did not move keeps its hit; a
-// new-frame point whose closest triangle did not change can only come nearer to a changed one
-// (moved or newly reused), so it is searched among those within its old distance, which a point
-// away from them leaves after a few box tests; only the others are searched again. The same
-// hits as searching all (but where two triangles are equally near).
-class FitHits {
- public:
-  FitHits(size_t reference_vertices, size_t reference_triangles, std::vector<Vec3> t_points)
-      : t_points_(std::move(t_points)),
-        vertex_at_(reference_vertices, Vec3::Constant(std::numeric_limits<double>::quiet_NaN())),
-        vertex_hit_(reference_vertices),
-        centroid_hit_(reference_triangles),
-        reused_(reference_triangles, 0),
-        a_triangle_(reference_triangles, kNone) {}
-
-  std::span<const Vec3> t_points() const { return t_points_; }
-  // After update(): per new-frame point its hit on the reused surface (a triangle of `a`),
-  // then per vertex and per triangle of `a` its hit on the new frame.
-  std::span<const match::ClosestPointFinder::Hit> t_hits() const { return t_hits_a_; }
-  std::span<const match::ClosestPointFinder::Hit> a_hits() const { return a_hits_; }
-
-  // The reused surface `a` now: its vertex i is reference vertex vertex_ref[i], its triangle j
-  // reference triangle triangle_ref[j]. False where it has no triangle of positive area.
-  bool update(const Surface& a, std::span<const uint32_t> vertex_ref,
-              std::span<const uint32_t> triangle_ref, const match::ClosestPointFinder& t_finder,
-              int threads) {
-    const size_t n = a.vertex_count(), nt = a.triangle_count();
-    std::vector<uint8_t> vertex_moved(n), triangle_changed(nt);
-    for (size_t i = 0; i < n; ++i) vertex_moved[i] = !(vertex_at_[vertex_ref[i]] == a.positions[i]);
-    Surface changed;  // the triangles moved or newly reused
-    changed.positions = a.positions;
-    std::vector<uint32_t> changed_index;  // changed's triangle -> a's
-    for (uint32_t j = 0; j < nt; ++j) {
-      const match::Tri& t = a.triangles[j];
-      triangle_changed[j] = !reused_[triangle_ref[j]] || vertex_moved[t[0]] || vertex_moved[t[1]] ||
-                            vertex_moved[t[2]];
-      if (!triangle_changed[j]) continue;
-      changed.triangles.push_back(t);
-      changed_index.push_back(j);
-    }
-    for (uint32_t f : reused_list_) a_triangle_[f] = kNone;
-    reused_list_.assign(triangle_ref.begin(), triangle_ref.end());
-    for (uint32_t j = 0; j < nt; ++j) a_triangle_[triangle_ref[j]] = j;
-    auto changed_finder = match::ClosestPointFinder::build(changed);  // fails: no area changed
-    // Built anew: refitting the last one's boxes is faster but searches the triangles in
-    // another order, which picks another of two equally near triangles and so another plan
-    // (tvmc-collision frame 26, 1,762 -> 1,755 bytes).
-    const auto a_finder = match::ClosestPointFinder::build(a);
-    if (!a_finder.ok()) return false;
-    t_hits_a_.resize(t_points_.size());
-    if (t_hit_.empty()) t_hit_.assign(t_points_.size(), match::ClosestPointFinder::Hit{kNone});
-    parallel_ranges(t_points_.size(), threads, [&](size_t begin, size_t end) {
-      for (size_t k = begin; k < end; ++k) {
-        match::ClosestPointFinder::Hit& hit = t_hits_a_[k];
-        const uint32_t was = t_hit_[k].triangle;
-        const uint32_t j = was == kNone ? kNone : a_triangle_[was];
-        if (j == kNone || triangle_changed[j]) {
-          hit = a_finder->closest(t_points_[k]);
-        } else {
-          hit = t_hit_[k];
-          hit.triangle = j;
-          if (!changed_finder.ok()) continue;
-          if (auto nearer = changed_finder->closest_within(t_points_[k], hit.distance)) {
-            hit = *nearer;
-            hit.triangle = changed_index[nearer->triangle];
-          }
-        }
-      }
-    });
-    for (size_t k = 0; k < t_points_.size(); ++k) {
-      t_hit_[k] = t_hits_a_[k];
-      t_hit_[k].triangle = triangle_ref[t_hits_a_[k].triangle];
-    }
-    parallel_ranges(n + nt, threads, [&](size_t begin, size_t end) {
-      for (size_t k = begin; k < end; ++k) {
-        if (k < n && vertex_moved[k]) {
-          vertex_hit_[vertex_ref[k]] = t_finder.closest(a.positions[k]);
-        } else if (k >= n && triangle_changed[k - n]) {
-          const match::Tri& t = a.triangles[k - n];
-          const Vec3 c = (a.positions[t[0]] + a.positions[t[1]] + a.positions[t[2]]) / 3.0;
-          centroid_hit_[triangle_ref[k - n]] = t_finder.closest(c);
-        }
-      }
-    });
-    a_hits_.resize(n + nt);
-    for (size_t i = 0; i < n; ++i) {
-      a_hits_[i] = vertex_hit_[vertex_ref[i]];
-      vertex_at_[vertex_ref[i]] = a.positions[i];
-    }
-    std::fill(reused_.begin(), reused_.end(), 0);
-    for (uint32_t j = 0; j < nt; ++j) {
-      a_hits_[n + j] = centroid_hit_[triangle_ref[j]];
-      reused_[triangle_ref[j]] = 1;
-    }
-    return true;
-  }
-
- private:
-  std::vector<Vec3> t_points_;
-  std::vector<match::ClosestPointFinder::Hit> t_hit_;  // triangle: reference (kNone: none yet)
-  std::vector<Vec3> vertex_at_;  // per reference vertex: where its hit was searched from
-  std::vector<match::ClosestPointFinder::Hit> vertex_hit_;
-  std::vector<match::ClosestPointFinder::Hit> centroid_hit_;  // per reference triangle
-  std::vector<uint8_t> reused_;  // per reference triangle: in the last update's surface
-  std::vector<uint32_t> a_triangle_, reused_list_;  // reference triangle -> index in a
-  std::vector<match::ClosestPointFinder::Hit> t_hits_a_, a_hits_;
-};
 
 // In parallel over the triangles; a maximum, so the same on any number of threads. A triangle
 // whose grid comes within `refine_above` of the bound is measured on the fine grid and climbed

@@ -17,6 +17,7 @@ if(MC_BUILD_MATCHER)
     LIBS mc_predict mc_codec mc_format)
   mc_add_test(NAME seam_zipper_test SOURCES seam_zipper_test.cpp
     LIBS mc_predict mc_codec mc_matcher)
+  mc_add_test(NAME fit_hits_test SOURCES fit_hits_test.cpp LIBS mc_predict mc_matcher)
 endif()
 # mesh-io: begin
 mc_add_test(NAME obj_io_test SOURCES obj_io_test.cpp LIBS mc_codec mc_format)
