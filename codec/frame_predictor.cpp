@@ -918,7 +918,8 @@ Status Planner::place_vertices(bool* changed) {
 // their images, and the other tessellation's vertices between them were left to the remainder
 // (spec/MATCHING.md "Non-rigid images": tvmc-collision 118,454 -> 114,010 bytes). The closest
 // points are FitHits', which searches again only what the surface's changes can have changed
-// (session 24: the same plans, the fit ~3x faster on 30k-vertex frames).
+// (session 24: 2,133 -> 915 perf samples of the fit on a 30k-vertex blobs frame; the same plans
+// but where a tie between two equally near triangles breaks the other way).
 Status Planner::fit_offsets(int iterations) {
   const size_t n = layout_.vertices.size();
   if (n == 0 || iterations <= 0) return Status();
