@@ -193,9 +193,7 @@ StatusOr<CodecRun> run_codec(const Sequence& seq, const Options& opt) {
   po.max_error = opt.max_error;
   po.residual_slack = opt.residual_slack;
   po.coded_strip = opt.strip;
-  po.component_reuse = opt.patches != "matcher";
-  po.matcher_reuse = opt.patches != "components";
-  po.same_connectivity = opt.patches == "auto";
+  MC_RETURN_IF_ERROR(set_patch_sources(opt.patches, po));
   po.deformed_reuse = opt.deformed;
   MatcherPredictor predictor(po);
   if (!opt.intra) eo.predictor = &predictor;

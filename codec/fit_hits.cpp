@@ -1,9 +1,9 @@
 // See fit_hits.h.
 #include "codec/fit_hits.h"
 
-#include <algorithm>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include "base/parallel.h"
 
@@ -17,7 +17,6 @@ FitHits::FitHits(size_t reference_vertices, size_t reference_triangles, std::vec
       vertex_at_(reference_vertices, Vec3::Constant(std::numeric_limits<double>::quiet_NaN())),
       vertex_hit_(reference_vertices),
       centroid_hit_(reference_triangles),
-      reused_(reference_triangles, 0),
       a_triangle_(reference_triangles, kNone) {}
 
 bool FitHits::update(const Surface& a, std::span<const uint32_t> vertex_ref,
@@ -36,8 +35,9 @@ bool FitHits::update(const Surface& a, std::span<const uint32_t> vertex_ref,
   std::vector<uint32_t> changed_index;  // changed's triangle -> a's
   for (uint32_t j = 0; j < nt; ++j) {
     const match::Tri& t = a.triangles[j];
-    triangle_changed[j] =
-        !reused_[triangle_ref[j]] || vertex_moved[t[0]] || vertex_moved[t[1]] || vertex_moved[t[2]];
+    // a_triangle_ is still the last update's: kNone for a triangle it did not reuse.
+    triangle_changed[j] = a_triangle_[triangle_ref[j]] == kNone || vertex_moved[t[0]] ||
+                          vertex_moved[t[1]] || vertex_moved[t[2]];
     if (!triangle_changed[j]) continue;
     changed.triangles.push_back(t);
     changed_index.push_back(j);
@@ -86,11 +86,7 @@ bool FitHits::update(const Surface& a, std::span<const uint32_t> vertex_ref,
     a_hits_[i] = vertex_hit_[vertex_ref[i]];
     vertex_at_[vertex_ref[i]] = a.positions[i];
   }
-  std::fill(reused_.begin(), reused_.end(), 0);
-  for (uint32_t j = 0; j < nt; ++j) {
-    a_hits_[n + j] = centroid_hit_[triangle_ref[j]];
-    reused_[triangle_ref[j]] = 1;
-  }
+  for (uint32_t j = 0; j < nt; ++j) a_hits_[n + j] = centroid_hit_[triangle_ref[j]];
   return true;
 }
 

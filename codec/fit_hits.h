@@ -52,8 +52,9 @@ class FitHits {
   std::vector<match::Vec3> vertex_at_;  // per reference vertex: where its hit was searched from
   std::vector<Hit> vertex_hit_;
   std::vector<Hit> centroid_hit_;  // per reference triangle
-  std::vector<uint8_t> reused_;    // per reference triangle: in the last update's surface
-  std::vector<uint32_t> a_triangle_, reused_list_;  // reference triangle -> index in a
+  // Reference triangle -> its index in the last update's surface (kNone: not reused there),
+  // and the triangles that update reused.
+  std::vector<uint32_t> a_triangle_, reused_list_;
   std::vector<Hit> t_hits_a_, a_hits_;
 };
 

@@ -2594,6 +2594,15 @@ StatusOr<std::optional<PredictedFrame>> Planner::plan_once(bool broad) {
 
 }  // namespace
 
+Status set_patch_sources(std::string_view name, PredictorOptions& options) {
+  if (name != "auto" && name != "components" && name != "matcher")
+    return invalid_argument("--patches must be auto, components or matcher");
+  options.component_reuse = name != "matcher";
+  options.matcher_reuse = name != "components";
+  options.same_connectivity = name == "auto";
+  return Status::ok_status();
+}
+
 StatusOr<std::optional<PredictedFrame>> MatcherPredictor::predict(const DecodedFrame& reference,
                                                                   const Mesh& frame,
                                                                   const KeyframeSettings& settings,

@@ -66,6 +66,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "codec/encoder.h"
 #include "matcher/global_match.h"
@@ -125,6 +126,10 @@ struct PredictorOptions {
   bool reuse_splits = true;
   PredictorOptions() { match.seeding = match::Seeding::kIdentity; }
 };
+
+// The patch sources by the names of mcenc's and mcbench's --patches: "auto" (same connectivity,
+// then components, then the matcher), "components" or "matcher". kInvalidArgument for another.
+Status set_patch_sources(std::string_view name, PredictorOptions& options);
 
 // What the last predict() call did (for reports and tests).
 struct PredictorStats {

@@ -135,11 +135,7 @@ Status run(const Options& o) {
   if (o.seeding == "identity") po.match.seeding = match::Seeding::kIdentity;
   else if (o.seeding == "descriptors") po.match.seeding = match::Seeding::kDescriptors;
   else return invalid_argument("--seeding must be identity or descriptors");
-  if (o.patches != "auto" && o.patches != "components" && o.patches != "matcher")
-    return invalid_argument("--patches must be auto, components or matcher");
-  po.component_reuse = o.patches != "matcher";
-  po.matcher_reuse = o.patches != "components";
-  po.same_connectivity = o.patches == "auto";
+  MC_RETURN_IF_ERROR(set_patch_sources(o.patches, po));
   po.coded_strip = o.strip;
   po.reuse_splits = o.splits;
   po.deformed_reuse = o.deformed;
